@@ -1,0 +1,261 @@
+"""The interpreter's output: a toolpath of segments, and its discretisation to via points.
+
+Both are struct-of-arrays in SI units (metres, radians, seconds) in the machine
+(G53) frame of the program; every row carries the 1-based source line of the
+block it came from.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+RAPID, LINEAR, ARC, DWELL = 0, 1, 2, 3
+KIND_NAMES = ("rapid", "linear", "arc", "dwell")
+
+#: Two tangents closer than this angle (rad) meet smoothly; a larger turn is a corner.
+SMOOTH_ANGLE = np.deg2rad(0.5)
+
+
+@dataclass(frozen=True)
+class Toolpath:
+    """Segments of a program, one row each.
+
+    kind: RAPID | LINEAR | ARC | DWELL.  start, end: (n, 3) tool-tip positions.
+    center, axis, angle: arcs only (nan elsewhere); the motion turns right-handed
+    about the unit ``axis`` through ``center`` by ``angle`` > 0 (turns included);
+    the end's component along the axis moves linearly (helix) and the radius
+    changes linearly from start to end (LinuxCNC's spiral for radius mismatch).
+    rotary_start, rotary_end: (n, 3) A, B, C in radians.  feed: programmed tool
+    speed in m/s (nan for rapids and dwells; for pure rotary moves rad/s).
+    duration: seconds of a dwell or of a G93 inverse-time move, else nan.
+    tolerance: blending tolerance in m (G64 P), 0 for exact stop (G61), nan for
+    the machine's default.  line: 1-based source line.
+    """
+
+    kind: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    center: np.ndarray
+    axis: np.ndarray
+    angle: np.ndarray
+    rotary_start: np.ndarray
+    rotary_end: np.ndarray
+    feed: np.ndarray
+    duration: np.ndarray
+    tolerance: np.ndarray
+    line: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.kind.shape[0])
+
+    @property
+    def uses_rotary(self) -> bool:
+        return bool(np.any(self.rotary_start != 0) or np.any(self.rotary_end != 0))
+
+    @classmethod
+    def from_rows(cls, rows: dict[str, list]) -> "Toolpath":
+        """Build from column lists (as an interpreter accumulates them)."""
+        n = len(rows["kind"])
+        vec = lambda k: np.asarray(rows[k], dtype=float).reshape(n, 3)  # noqa: E731
+        col = lambda k: np.asarray(rows[k], dtype=float).reshape(n)  # noqa: E731
+        return cls(
+            kind=np.asarray(rows["kind"], dtype=np.int8).reshape(n),
+            start=vec("start"), end=vec("end"), center=vec("center"), axis=vec("axis"),
+            angle=col("angle"), rotary_start=vec("rotary_start"), rotary_end=vec("rotary_end"),
+            feed=col("feed"), duration=col("duration"), tolerance=col("tolerance"),
+            line=np.asarray(rows["line"], dtype=np.int32).reshape(n),
+        )
+
+    def length(self) -> np.ndarray:
+        """Tool-tip path length of each segment (m); helices included."""
+        chord = np.linalg.norm(self.end - self.start, axis=1)
+        arcs = self.kind == ARC
+        if not arcs.any():
+            return chord
+        out = chord.copy()
+        g = _ArcGeometry(self, arcs)
+        r_mean = 0.5 * (g.r0 + g.r1)
+        out[arcs] = np.hypot(r_mean * self.angle[arcs], g.h1 - g.h0)
+        return out
+
+    def discretize(self, chord_tol: float = 1e-5, max_step: float | None = None) -> "ViaPoints":
+        """Via points along the path: arcs split so the chord error stays within
+        ``chord_tol`` (m); any move split into steps no longer than ``max_step`` (m).
+
+        Point 0 is the start of the first segment; every other point ends a
+        sub-step of one segment.  Dwells add their time to the point they stop at.
+        """
+        return _discretize(self, chord_tol, max_step)
+
+
+@dataclass(frozen=True)
+class ViaPoints:
+    """Points along the toolpath, with what the program asks of the motion there.
+
+    position, rotary: (m, 3) tool tip (m) and A, B, C (rad).
+    tangent: (m, 3) unit tool-tip direction of travel where the path is smooth
+    through the point, zero at corners, at the start and end, and around dwells.
+    rotary_rate: (m, 3) d(A, B, C)/ds along the tangent (rad/m), zero where tangent is.
+    speed: (m,) the programmed tool speed at the point (m/s): the feed inside a
+    feed move, the smaller feed at a smooth junction, 0 at corners, inf inside
+    rapids (as fast as the machine allows).
+    feed: (m,) programmed speed of the move ending at the point (nan: rapid; nan at point 0).
+    segment: (m,) toolpath row of the move ending at the point (-1 at point 0).
+    line: (m,) its source line.  dwell: (m,) seconds to stay after arriving.
+    tolerance: (m,) path tolerance of the move ending at the point (m; nan: default).
+    """
+
+    position: np.ndarray
+    rotary: np.ndarray
+    tangent: np.ndarray
+    rotary_rate: np.ndarray
+    speed: np.ndarray
+    feed: np.ndarray
+    segment: np.ndarray
+    line: np.ndarray
+    dwell: np.ndarray
+    tolerance: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.position.shape[0])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Programmed tool-tip velocity V = speed · tangent (m/s); rapids give nan."""
+        s = np.where(np.isfinite(self.speed), self.speed, np.nan)
+        return self.tangent * s[:, None]
+
+
+class _ArcGeometry:
+    """Arc rows decomposed about their axis: in-plane radius vectors and axial heights."""
+
+    def __init__(self, tp: Toolpath, rows: np.ndarray):
+        a = tp.axis[rows]
+        c = tp.center[rows]
+        u0 = tp.start[rows] - c
+        u1 = tp.end[rows] - c
+        self.axis, self.center = a, c
+        self.h0 = np.einsum("ij,ij->i", u0, a)
+        self.h1 = np.einsum("ij,ij->i", u1, a)
+        self.u0p = u0 - self.h0[:, None] * a
+        self.r0 = np.linalg.norm(self.u0p, axis=1)
+        self.r1 = np.linalg.norm(u1 - self.h1[:, None] * a, axis=1)
+        self.w0 = np.cross(a, self.u0p)
+        self.angle = tp.angle[rows]
+
+    def point_and_tangent(self, i: np.ndarray, s: np.ndarray):
+        """Position and unit tangent of arc i (index into the arc rows) at fraction s."""
+        phi = s * self.angle[i]
+        cphi, sphi = np.cos(phi)[:, None], np.sin(phi)[:, None]
+        r0 = np.where(self.r0[i] > 0, self.r0[i], 1.0)
+        scale = (self.r0[i] + s * (self.r1[i] - self.r0[i])) / r0
+        radial = self.u0p[i] * cphi + self.w0[i] * sphi
+        h = self.h0[i] + s * (self.h1[i] - self.h0[i])
+        pos = self.center[i] + self.axis[i] * h[:, None] + radial * scale[:, None]
+        d = (self.axis[i] * (self.h1[i] - self.h0[i])[:, None]
+             + radial * ((self.r1[i] - self.r0[i]) / r0)[:, None]
+             + (self.w0[i] * cphi - self.u0p[i] * sphi) * (scale * self.angle[i])[:, None])
+        return pos, _unit(d)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None) -> ViaPoints:
+    if chord_tol <= 0:
+        raise ValueError("chord tolerance must be positive")
+    n = len(tp)
+    length = tp.length()
+    moving = tp.kind != DWELL
+    steps = np.where(moving, 1, 0).astype(np.int64)
+    arcs = np.flatnonzero(tp.kind == ARC)
+    geo = _ArcGeometry(tp, arcs) if arcs.size else None
+    if geo is not None:
+        r = np.maximum(np.maximum(geo.r0, geo.r1), 1e-12)
+        dphi = 2.0 * np.arccos(np.clip(1.0 - chord_tol / r, -1.0, 1.0))
+        steps[arcs] = np.maximum(1, np.ceil(geo.angle / np.maximum(dphi, 1e-9))).astype(np.int64)
+    if max_step is not None:
+        steps = np.where(moving, np.maximum(steps, np.ceil(length / max_step)), 0).astype(np.int64)
+
+    seg = np.repeat(np.arange(n), steps)
+    first = np.cumsum(steps) - steps
+    k = np.arange(seg.size) - first[seg] + 1
+    s = k / steps[seg]
+
+    lin = tp.start[seg] + (tp.end[seg] - tp.start[seg]) * s[:, None]
+    tan = _unit(tp.end - tp.start)[seg]
+    pos = lin
+    if geo is not None:
+        arc_of = np.full(n, -1)
+        arc_of[arcs] = np.arange(arcs.size)
+        on_arc = tp.kind[seg] == ARC
+        p, t = geo.point_and_tangent(arc_of[seg[on_arc]], s[on_arc])
+        pos[on_arc] = p
+        tan[on_arc] = t
+    rot = tp.rotary_start[seg] + (tp.rotary_end[seg] - tp.rotary_start[seg]) * s[:, None]
+    seg_len = np.where(length > 0, length, 1.0)
+    rot_rate = ((tp.rotary_end - tp.rotary_start) / seg_len[:, None])[seg]
+    # A pure rotary move: the path parameter is the angle (LinuxCNC's feed rule).
+    pure_rot = (length[seg] == 0) & np.any(rot_rate != 0, axis=1)
+    if pure_rot.any():
+        d = (tp.rotary_end - tp.rotary_start)[seg[pure_rot]]
+        rot_rate[pure_rot] = _unit(d)
+    # Tangent at the start of each segment's first step (for junction smoothness).
+    t_start = _unit(tp.end - tp.start)
+    if geo is not None:
+        _, t0 = geo.point_and_tangent(np.arange(arcs.size), np.zeros(arcs.size))
+        t_start[arcs] = t0
+
+    feed = tp.feed[seg]
+    speed = np.where(tp.kind[seg] == RAPID, np.inf, feed)
+    # Junctions: the last step of a segment meets the first step of the next moving one.
+    last = (k == steps[seg])
+    m = seg.size
+    tangent = tan.copy()
+    speed = speed.copy()
+    if m:
+        nxt_seg = np.append(seg[1:], -1)
+        junction = np.flatnonzero(last)
+        nxt = nxt_seg[junction]
+        has_next = nxt >= 0
+        smooth = np.zeros(junction.size, dtype=bool)
+        jn, nx = junction[has_next], nxt[has_next]
+        same_kind = (tp.kind[seg[jn]] == RAPID) == (tp.kind[nx] == RAPID)
+        no_dwell_between = nx == seg[jn] + 1
+        cosang = np.einsum("ij,ij->i", tan[jn], t_start[nx])
+        smooth[has_next] = same_kind & no_dwell_between & (cosang >= np.cos(SMOOTH_ANGLE))
+        nxt_speed = np.where(tp.kind[nx] == RAPID, np.inf, tp.feed[nx])
+        jspeed = np.zeros(junction.size)
+        jspeed[has_next] = np.fmin(speed[jn], nxt_speed)
+        speed[junction] = np.where(smooth, jspeed, 0.0)
+        tangent[junction[~smooth]] = 0.0
+    zero_t = ~np.any(tangent != 0, axis=1) & ~pure_rot
+    rot_rate[zero_t] = 0.0
+    speed[zero_t] = 0.0
+
+    dwell = np.zeros(m + 1)
+    dw = np.flatnonzero(tp.kind == DWELL)
+    if dw.size:
+        # A dwell stops the tool at the last point reached before it.
+        at = np.searchsorted(seg, dw, side="left")  # index (in 1..m) of the point ending before dw
+        np.add.at(dwell, at, np.nan_to_num(tp.duration[dw]))
+
+    first_row = int(np.flatnonzero(moving)[0]) if moving.any() else 0
+    start = tp.start[first_row] if n else np.zeros(3)
+    start_rot = tp.rotary_start[first_row] if n else np.zeros(3)
+    first_line = int(tp.line[first_row]) if n else 0
+    return ViaPoints(
+        position=np.vstack([start[None, :], pos]),
+        rotary=np.vstack([start_rot[None, :], rot]),
+        tangent=np.vstack([np.zeros((1, 3)), tangent]),
+        rotary_rate=np.vstack([np.zeros((1, 3)), rot_rate]),
+        speed=np.concatenate([[0.0], speed]),
+        feed=np.concatenate([[np.nan], feed]),
+        segment=np.concatenate([[-1], seg]).astype(np.int64),
+        line=np.concatenate([[first_line], tp.line[seg]]).astype(np.int32),
+        dwell=dwell,
+        tolerance=np.concatenate([[np.nan], tp.tolerance[seg]]),
+    )
