@@ -1,0 +1,199 @@
+"""Independent limit check of a trajectory by dense resampling.
+
+Nothing of the planner's bookkeeping is trusted: the trajectory (exact pieces
+or samples from a file) is evaluated on a dense grid and every joint's position,
+velocity, acceleration, jerk (and torque, with dynamics) is compared with the
+machine's limits.  Each run of consecutive samples over one limit is one
+violation, reported at its peak with the G-code line active there.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ik.jointpath import JointLimits
+from planner.trajectory import Trajectory
+
+QUANTITIES = ("position", "velocity", "acceleration", "jerk", "torque")
+#: A value is over its limit when it exceeds limit·(1 + REL_TOL) + ABS_TOL.
+REL_TOL = 1e-6
+ABS_TOL = 1e-9
+#: Dense grid: at least this rate (Hz) and this many samples inside every piece.
+GRID_RATE = 2000.0
+SAMPLES_PER_PIECE = 4
+#: Samples evaluated per chunk (bounds memory on long programs).
+CHUNK = 200_000
+
+
+@dataclass(frozen=True)
+class Violation:
+    joint: str
+    quantity: str
+    time: float
+    value: float
+    limit: float
+    line: int
+
+    @property
+    def ratio(self) -> float:
+        return abs(self.value) / self.limit if self.limit else float("inf")
+
+    def to_dict(self) -> dict:
+        return {"joint": self.joint, "quantity": self.quantity, "time": self.time,
+                "value": self.value, "limit": self.limit, "ratio": self.ratio, "line": self.line}
+
+
+@dataclass(frozen=True)
+class Report:
+    """What the check found: ``ok`` when no limit is exceeded anywhere."""
+
+    duration: float
+    joint_names: tuple[str, ...]
+    violations: tuple[Violation, ...]
+    #: quantity -> per-joint peak |value| / limit (nan where the limit is unknown)
+    peak_ratio: dict[str, list[float]] = field(default_factory=dict)
+    samples: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return not self.violations
+
+    def to_dict(self) -> dict:
+        return {"ok": self.ok, "duration": self.duration, "samples": self.samples,
+                "joint_names": list(self.joint_names),
+                "peak_ratio": {k: [None if np.isnan(x) else x for x in v] for k, v in self.peak_ratio.items()},
+                "violations": [v.to_dict() for v in self.violations]}
+
+
+@dataclass(frozen=True)
+class Samples:
+    """A trajectory as samples: times, positions and whichever derivatives are known.
+
+    Missing derivatives are taken by finite differences of the next lower one,
+    so a file of positions alone is checked as honestly as it can be.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray | None = None
+    qdd: np.ndarray | None = None
+    jerk: np.ndarray | None = None
+    line: np.ndarray | None = None
+    joint_names: tuple[str, ...] = ()
+
+    def derivatives(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        qd = self.qd if self.qd is not None else _diff(self.t, self.q)
+        qdd = self.qdd if self.qdd is not None else _diff(self.t, qd)
+        jerk = self.jerk if self.jerk is not None else _diff(self.t, qdd)
+        return qd, qdd, jerk
+
+
+def _diff(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Derivative by differences, placed at samples (central inside, one-sided at the ends)."""
+    if t.size < 2:
+        return np.zeros_like(y)
+    return np.gradient(y, t, axis=0, edge_order=1)
+
+
+def dense_times(traj: Trajectory) -> np.ndarray:
+    """Every breakpoint, points inside every piece, and a uniform grid at GRID_RATE."""
+    b = traj.breaks
+    frac = (np.arange(SAMPLES_PER_PIECE) + 0.5) / SAMPLES_PER_PIECE
+    inside = (b[:-1, None] + np.diff(b)[:, None] * frac[None, :]).ravel()
+    grid = np.arange(b[0], b[-1], 1.0 / GRID_RATE)
+    return np.unique(np.concatenate([b, inside, grid]))
+
+
+TorqueFn = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+
+
+def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | None = None) -> Report:
+    """Check ``traj`` against ``limits``; ``torque(q, qd, qdd)`` adds the torque check."""
+    acc = _Accumulator(limits, torque)
+    if isinstance(traj, Trajectory):
+        t = dense_times(traj)
+        for s in range(0, t.size, CHUNK):
+            tc = t[s:s + CHUNK]
+            acc.add(tc, traj.evaluate(tc, 0), traj.evaluate(tc, 1), traj.evaluate(tc, 2),
+                    traj.evaluate(tc, 3), traj.line_at(tc))
+        names, duration = traj.joint_names, traj.duration
+    else:
+        qd, qdd, jerk = traj.derivatives()
+        line = traj.line if traj.line is not None else np.zeros(traj.t.size, np.int32)
+        acc.add(traj.t, traj.q, qd, qdd, jerk, line)
+        names = traj.joint_names or tuple(f"q{j}" for j in range(traj.q.shape[1]))
+        duration = float(traj.t[-1] - traj.t[0]) if traj.t.size else 0.0
+    return acc.report(names, duration)
+
+
+class _Accumulator:
+    """Collects peaks and violation runs chunk by chunk."""
+
+    def __init__(self, limits: JointLimits, torque: TorqueFn | None):
+        self.limits, self.torque = limits, torque
+        n = len(limits)
+        self.peaks = {q: np.zeros(n) for q in QUANTITIES}
+        self.runs: list[tuple[int, str, float, float, float, int]] = []
+        self.open: dict[tuple[int, str], list] = {}
+        self.count = 0
+
+    def _bounds(self, quantity: str, q: np.ndarray):
+        L = self.limits
+        if quantity == "position":
+            lo, hi = L.position[:, 0], L.position[:, 1]
+            return q, lo, hi
+        lim = {"velocity": L.velocity, "acceleration": L.acceleration, "jerk": L.jerk, "torque": L.torque}[quantity]
+        return q, -lim, lim
+
+    def add(self, t, q, qd, qdd, jerk, line):
+        values = {"position": q, "velocity": qd, "acceleration": qdd, "jerk": jerk}
+        if self.torque is not None and np.any(np.isfinite(self.limits.torque)):
+            values["torque"] = self.torque(q, qd, qdd)
+        self.count += t.size
+        for quantity, x in values.items():
+            x, lo, hi = self._bounds(quantity, x)
+            known = np.isfinite(lo) & np.isfinite(hi)
+            scale = np.where(known, np.maximum(np.abs(lo), np.abs(hi)), np.nan)
+            if quantity == "position":
+                span = np.maximum(hi - lo, 1e-12)
+                mid = 0.5 * (hi + lo)
+                ratio = 2.0 * np.abs(x - mid) / span  # 1 at either end of the range
+            else:
+                ratio = np.abs(x) / np.where(known & (scale > 0), scale, np.nan)
+            with np.errstate(invalid="ignore"):
+                peak = np.nanmax(np.where(np.isnan(ratio), -np.inf, ratio), axis=0)
+            self.peaks[quantity] = np.fmax(self.peaks[quantity], peak)
+            over = (x > hi * (1 + np.sign(hi) * REL_TOL) + ABS_TOL) | (x < lo * (1 - np.sign(lo) * REL_TOL) - ABS_TOL)
+            over &= known[None, :]
+            for j in np.flatnonzero(over.any(axis=0)):
+                self._runs(j, quantity, t, x[:, j], over[:, j], lo[j], hi[j], line)
+
+    def _runs(self, j, quantity, t, x, over, lo, hi, line):
+        idx = np.flatnonzero(over)
+        breaks = np.flatnonzero(np.diff(idx) > 1)
+        starts = np.concatenate([[0], breaks + 1])
+        ends = np.concatenate([breaks, [idx.size - 1]])
+        for s, e in zip(starts, ends):
+            seg = idx[s:e + 1]
+            k = seg[np.argmax(np.abs(x[seg]))]
+            limit = hi if x[k] > hi else lo
+            key = (j, quantity)
+            prev = self.open.get(key)
+            if prev is not None and seg[0] == 0 and prev[5]:
+                if abs(x[k]) > abs(prev[3]):
+                    prev[2:5] = [float(t[k]), float(x[k]), float(limit)]
+                    prev[6] = int(line[k])
+                prev[5] = seg[-1] == x.size - 1
+                continue
+            entry = [j, quantity, float(t[k]), float(x[k]), float(limit), seg[-1] == x.size - 1, int(line[k])]
+            self.runs.append(entry)
+            self.open[key] = entry
+
+    def report(self, names, duration) -> Report:
+        vs = sorted((Violation(names[r[0]], r[1], r[2], r[3], abs(r[4]) if r[1] != "position" else r[4], r[6])
+                     for r in self.runs), key=lambda v: (v.time, v.joint))
+        peaks = {q: [float(x) if np.isfinite(x) else float("nan") for x in self.peaks[q]]
+                 for q in QUANTITIES if q != "torque" or self.torque is not None}
+        return Report(duration, tuple(names), tuple(vs), peaks, self.count)
