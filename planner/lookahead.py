@@ -31,10 +31,7 @@ def via_speeds(q: np.ndarray, dq_ds: np.ndarray, speed: np.ndarray, ds: np.ndarr
         joint_cap = np.min(np.where(d > 0, vmax / d, np.inf), axis=1)
     v = np.fmin(speed, joint_cap)
     v = np.where(np.isfinite(v), v, 0.0)  # no direction known: stop
-    # The steepest joint slope along each segment bounds its path acceleration.
-    chord = np.divide(np.abs(np.diff(q, axis=0)), ds[:, None],
-                      out=np.zeros((m - 1, q.shape[1])), where=ds[:, None] > 0)
-    slope = np.maximum(np.maximum(d[:-1], d[1:]), chord)
+    slope = segment_slopes(q, dq_ds, ds)
     with np.errstate(divide="ignore"):
         acc = np.min(np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf), axis=1)
     two_ad = 2.0 * np.where(np.isfinite(acc), acc, 0.0) * ds
@@ -44,3 +41,11 @@ def via_speeds(q: np.ndarray, dq_ds: np.ndarray, speed: np.ndarray, ds: np.ndarr
     for i in range(1, m):  # forward: able to speed up from what came
         v2[i] = min(v2[i], v2[i - 1] + two_ad[i - 1])
     return np.sqrt(v2)
+
+
+def segment_slopes(q: np.ndarray, dq_ds: np.ndarray, ds: np.ndarray) -> np.ndarray:
+    """(m-1, n) steepest |dq/ds| of each joint along each segment: both ends and the chord."""
+    d = np.abs(dq_ds)
+    chord = np.divide(np.abs(np.diff(q, axis=0)), ds[:, None],
+                      out=np.zeros((q.shape[0] - 1, q.shape[1])), where=ds[:, None] > 0)
+    return np.maximum(np.maximum(d[:-1], d[1:]), chord)

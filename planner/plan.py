@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ik.jointpath import JointLimits, JointPath
-from planner.lookahead import via_speeds
+from planner.lookahead import segment_slopes, via_speeds
 from planner.ruckig_segments import SegmentPlanner
 from planner.trajectory import Trajectory
 
@@ -40,7 +40,8 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     """The trajectory through every via point of ``jp`` within ``limits``.
 
     Each segment's duration is at least what the programmed feed implies
-    (length / feed); the via velocities are θ̇ = ṡ · dq/ds with the path speed
+    (length / feed), and no joint moves faster than the feed asks of it
+    anywhere on the segment (feed × the steepest |dq/ds| there); the via velocities are θ̇ = ṡ · dq/ds with the path speed
     ṡ from :func:`planner.lookahead.via_speeds`; accelerations are zero at via points.
     """
     if options.method != "ruckig":
@@ -51,6 +52,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     sdot = via_speeds(q, jp.dq_ds, via.speed, ds, limits.velocity, limits.acceleration)
     qd = np.clip(sdot[:, None] * jp.dq_ds, -limits.velocity * (1 - VELOCITY_MARGIN),
                  limits.velocity * (1 - VELOCITY_MARGIN))
+    slope = segment_slopes(q, jp.dq_ds, ds)
     planner = SegmentPlanner(limits.velocity, limits.acceleration, limits.jerk)
     breaks, coeffs, lines = [np.zeros(1)], [], []
     t = 0.0
@@ -68,12 +70,14 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
         hold(0, via.dwell[0])
     for i in range(1, m):
         feed = via.feed[i]
-        min_dur = ds[i - 1] / feed if np.isfinite(feed) and feed > 0 else 0.0
+        feed_move = np.isfinite(feed) and feed > 0
+        min_dur = ds[i - 1] / feed if feed_move else 0.0
+        vcap = feed * slope[i - 1] * (1 + VELOCITY_MARGIN) if feed_move else None
         if np.all(q[i] == q[i - 1]) and not np.any(qd[i]) and not np.any(qd[i - 1]) and min_dur == 0:
             pass  # no motion
         else:
             try:
-                cuts, c = planner.plan(q[i - 1], qd[i - 1], q[i], qd[i], min_dur)
+                cuts, c = planner.plan(q[i - 1], qd[i - 1], q[i], qd[i], min_dur, vcap)
             except ValueError as err:
                 raise PlanError(str(err), int(via.line[i])) from None
             coeffs.append(c)

@@ -32,9 +32,13 @@ class SegmentPlanner:
         self.inp.synchronization = ruckig.Synchronization.Time
         self.vmax = np.asarray(vmax, float)
 
-    def plan(self, q0, v0, q1, v1, min_duration: float = 0.0, a0=None, a1=None):
-        """Breaks (k+1,) relative to the segment start and cubic coeffs (k, 4, n)."""
+    def plan(self, q0, v0, q1, v1, min_duration: float = 0.0, vmax=None, a0=None, a1=None):
+        """Breaks (k+1,) relative to the segment start and cubic coeffs (k, 4, n).
+
+        ``vmax`` lowers the velocity bounds for this segment (e.g. to what the feed allows).
+        """
         inp = self.inp
+        inp.max_velocity = list(map(float, self.vmax if vmax is None else np.minimum(vmax, self.vmax)))
         inp.current_position = list(map(float, q0))
         inp.current_velocity = list(map(float, v0))
         inp.current_acceleration = [0.0] * self.n if a0 is None else list(map(float, a0))

@@ -4,7 +4,8 @@ Nothing of the planner's bookkeeping is trusted: the trajectory (exact pieces
 or samples from a file) is evaluated on a dense grid and every joint's position,
 velocity, acceleration, jerk (and torque, with dynamics) is compared with the
 machine's limits.  Each run of consecutive samples over one limit is one
-violation, reported at its peak with the G-code line active there.
+violation: the time and G-code line where the limit is first exceeded, and
+the peak value of the run.
 """
 from __future__ import annotations
 
@@ -178,16 +179,16 @@ class _Accumulator:
         for s, e in zip(starts, ends):
             seg = idx[s:e + 1]
             k = seg[np.argmax(np.abs(x[seg]))]
+            first = seg[0]
             limit = hi if x[k] > hi else lo
             key = (j, quantity)
             prev = self.open.get(key)
             if prev is not None and seg[0] == 0 and prev[5]:
                 if abs(x[k]) > abs(prev[3]):
-                    prev[2:5] = [float(t[k]), float(x[k]), float(limit)]
-                    prev[6] = int(line[k])
+                    prev[3:5] = [float(x[k]), float(limit)]
                 prev[5] = seg[-1] == x.size - 1
                 continue
-            entry = [j, quantity, float(t[k]), float(x[k]), float(limit), seg[-1] == x.size - 1, int(line[k])]
+            entry = [j, quantity, float(t[first]), float(x[k]), float(limit), seg[-1] == x.size - 1, int(line[first])]
             self.runs.append(entry)
             self.open[key] = entry
 

@@ -1,0 +1,1 @@
+"""One module per ``nctraj`` command; each defines a click command named ``command``."""

@@ -1,0 +1,65 @@
+"""``nctraj compile``: G-code program → joint trajectory file + verification report."""
+from __future__ import annotations
+
+import sys
+import time
+
+import click
+
+from nctraj.errors import input_errors
+
+
+@click.command("compile")
+@click.argument("program", type=click.Path(dir_okay=False))
+@click.option("--machine", "-m", default="ur5", show_default=True,
+              help="Built-in machine name (see `nctraj machines`) or a machine TOML file.")
+@click.option("--output", "-o", type=click.Path(dir_okay=False),
+              help="Trajectory file: .csv (sampled at --rate), .json (ROS JointTrajectory) or .npz (exact pieces).")
+@click.option("--rate", default=500.0, show_default=True, type=click.FloatRange(min=0, min_open=True),
+              help="Sample rate (Hz) of CSV and JSON outputs.")
+@click.option("--report", "report_path", type=click.Path(dir_okay=False),
+              help="Write the verification report as JSON.")
+@click.option("--chord-tol", default=0.005, show_default=True, type=click.FloatRange(min=0, min_open=True),
+              help="Largest chord error (mm) when arcs are split into via points.")
+@click.option("--dialect", type=click.Choice(["linuxcnc", "grbl", "marlin"]), default="linuxcnc",
+              show_default=True, help="G-code dialect.")
+@click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
+@input_errors("program")
+def command(program, machine, output, rate, report_path, chord_tol, dialect, quiet):
+    """Compile PROGRAM (G-code) into a joint trajectory and prove it within the machine's limits.
+
+    \b
+    Examples:
+      nctraj compile samples/square_pocket.nc --machine ur5 -o out.csv --rate 500 --report report.json
+      nctraj compile samples/square_pocket.nc --machine mill3 -o out.json
+      nctraj compile part.nc --machine my_robot.toml -o part.npz
+
+    Exit code 0 when the trajectory keeps every limit, 1 when the program has
+    errors or a limit is violated (the report names the joint, time and G-code line).
+    """
+    from ik import load_machine
+    from nctraj.pipeline import CompileOptions, compile_program
+    from nctraj.report import render_text, report_json
+    from nctraj.trajio import format_of, write_atomic, write_trajectory
+
+    if output:
+        format_of(output)  # reject an unknown format before any work
+    m = load_machine(machine)
+    t0 = time.perf_counter()
+    result = compile_program(program, m, CompileOptions(chord_tol=chord_tol * 1e-3, dialect=dialect))
+    elapsed = time.perf_counter() - t0
+    report = result.report
+    extra = {"program": str(program), "machine": m.name, "segments": len(result.program.toolpath),
+             "via_points": len(result.via), "compile_seconds": elapsed}
+    if output:
+        write_trajectory(output, result.trajectory, rate)
+    if report_path:
+        write_atomic(report_path, report_json(report, result.program.source_lines, extra).encode())
+    if not quiet:
+        header = [("program", str(program)), ("machine", f"{m.name} ({m.kinematics}, {len(m.joint_names)} joints)"),
+                  ("toolpath", f"{len(result.program.toolpath)} segments, {len(result.via)} via points"),
+                  ("compiled in", f"{elapsed:.2f} s")]
+        if output:
+            header.append(("trajectory", str(output)))
+        click.echo(render_text(report, result.program.source_lines, header), nl=False)
+    sys.exit(0 if report.ok else 1)

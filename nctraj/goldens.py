@@ -1,0 +1,62 @@
+"""Golden outputs of the sample programs: ``python -m nctraj.goldens`` (or ``make goldens``) rewrites them.
+
+For each sample in samples/ and each machine in GOLDEN_MACHINES, the compile
+summary, the verification report and the joint positions at a few fixed
+fractions of the cycle go to samples/golden/<sample>.<machine>.json; the test
+suite recompiles and compares with a tolerance, and ``git diff`` shows changes.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+SAMPLES = Path(__file__).resolve().parent.parent / "samples"
+GOLDEN_DIR = SAMPLES / "golden"
+GOLDEN_MACHINES = ("mill3", "ur5")
+CHECKPOINTS = 11  # fractions 0, 0.1, …, 1 of the cycle
+
+
+def sample_programs() -> list[Path]:
+    return sorted(SAMPLES.glob("*.nc"))
+
+
+def golden_path(program: Path, machine: str) -> Path:
+    return GOLDEN_DIR / f"{program.stem}.{machine}.json"
+
+
+def golden_of(program: Path, machine_name: str) -> dict:
+    """Everything a golden file records about compiling ``program`` on ``machine_name``."""
+    from ik import load_machine
+    from nctraj.pipeline import compile_program
+    from nctraj.report import report_dict
+
+    result = compile_program(program, load_machine(machine_name))
+    traj = result.trajectory
+    t = traj.start_time + traj.duration * np.linspace(0.0, 1.0, CHECKPOINTS)
+    return {
+        "program": program.name,
+        "machine": machine_name,
+        "segments": len(result.program.toolpath),
+        "via_points": len(result.via),
+        "report": report_dict(result.report, result.program.source_lines),
+        "checkpoints": {"t": t.tolist(), "q": traj.evaluate(t).tolist(),
+                        "joint_names": list(traj.joint_names)},
+    }
+
+
+def write_all() -> list[Path]:
+    GOLDEN_DIR.mkdir(exist_ok=True)
+    written = []
+    for program in sample_programs():
+        for machine in GOLDEN_MACHINES:
+            path = golden_path(program, machine)
+            path.write_text(json.dumps(golden_of(program, machine), indent=1, sort_keys=True) + "\n")
+            written.append(path)
+    return written
+
+
+if __name__ == "__main__":
+    for p in write_all():
+        print(f"wrote {p.relative_to(SAMPLES.parent)}")
