@@ -1,0 +1,73 @@
+"""Joint-space control laws of the notes: PD (Prop. 3), PD + gravity, augmented PD (Prop. 4),
+computed torque (errata 6).  e = θ_d - θ; every law reads its model of M, C, N
+from pinocchio (CRBA, Coriolis matrix, RNEA) on the controller's own model,
+which may differ from the plant's (a payload it was not told about).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from servo.gains import diagonal
+
+
+class JointLaw:
+    """Shared state: the controller's pinocchio model and diagonal gains K_p, K_v."""
+
+    #: units of the gains: "torque" (N·m/rad) or "acceleration" (1/s²)
+    gain_units = "torque"
+
+    def __init__(self, model, kp, kv):
+        self.model = model
+        self.data = model.createData()
+        self.kp = diagonal(kp, model.nv, "K_p")
+        self.kv = diagonal(kv, model.nv, "K_v")
+
+
+class PD(JointLaw):
+    """τ = K_v ė + K_p e (Prop. 3, errata 5): regulates θ → θ_d without gravity."""
+
+    def torque(self, t, q, qd, ref):
+        qr, vr, _ = ref
+        return self.kv * (vr - qd) + self.kp * (qr - q)
+
+
+class PDGravity(PD):
+    """τ = K_v ė + K_p e + N(θ): PD with the model's gravity cancelled."""
+
+    def torque(self, t, q, qd, ref):
+        import pinocchio as pin
+
+        return PD.torque(self, t, q, qd, ref) + pin.computeGeneralizedGravity(self.model, self.data, q)
+
+
+class AugmentedPD(JointLaw):
+    """τ = M(θ)θ̈_d + C(θ,θ̇)θ̇_d + N(θ) + K_v ė + K_p e (Prop. 4, errata 7):
+    closed loop M ë + C ė + K_v ė + K_p e = 0."""
+
+    def torque(self, t, q, qd, ref):
+        import pinocchio as pin
+
+        qr, vr, ar = ref
+        m, d = self.model, self.data
+        return (pin.crba(m, d, q) @ ar + pin.computeCoriolisMatrix(m, d, q, qd) @ vr
+                + pin.computeGeneralizedGravity(m, d, q) + self.kv * (vr - qd) + self.kp * (qr - q))
+
+
+class ComputedTorque(JointLaw):
+    """τ = M(θ)(θ̈_d + K_v ė + K_p e) + C(θ,θ̇)θ̇ + N(θ) (errata 6), one RNEA call:
+    with an exact model the error obeys ë + K_v ė + K_p e = 0."""
+
+    gain_units = "acceleration"
+
+    def torque(self, t, q, qd, ref):
+        import pinocchio as pin
+
+        qr, vr, ar = ref
+        return pin.rnea(self.model, self.data, q, qd, ar + self.kv * (vr - qd) + self.kp * (qr - q))
+
+
+def joint_inertia_diagonal(model, q0: np.ndarray) -> np.ndarray:
+    """diag M(θ₀): the inertia each joint drives at the start pose (for default gains)."""
+    import pinocchio as pin
+
+    return np.diag(pin.crba(model, model.createData(), np.asarray(q0, float))).copy()

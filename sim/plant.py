@@ -1,0 +1,104 @@
+"""The plant: rigid-body manipulator dynamics M(θ)θ̈ + C(θ,θ̇)θ̇ + N(θ) = τ - τ_f from pinocchio.
+
+The plant is the *true* machine: its model may carry a payload at the tool the
+controller does not know about, its joints feel viscous and Coulomb friction
+τ_f = F_v θ̇ + F_c sign(θ̇), and its drives saturate at the machine's torque
+limits.  Forward dynamics is pinocchio's ABA; energy uses pinocchio's kinetic
+and potential energy of the same model.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _per_joint(value, n: int, name: str) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    if np.any(arr < 0) or np.any(np.isnan(arr)):
+        raise ValueError(f"{name} must be non-negative per joint, got {value!r}")
+    return arr
+
+
+def with_payload(model, frame_id: int, mass: float):
+    """A copy of ``model`` with a point mass ``mass`` (kg) at the origin of frame ``frame_id``.
+
+    The mass is added to the inertia of the frame's parent joint, so ABA/RNEA/CRBA
+    and the regressor all see it.
+    """
+    import pinocchio as pin
+
+    out = pin.Model(model)
+    if mass == 0.0:
+        return out
+    frame = out.frames[frame_id]
+    lever = frame.placement.translation
+    out.inertias[frame.parentJoint] = out.inertias[frame.parentJoint] + pin.Inertia(
+        float(mass), np.array(lever, dtype=float), np.zeros((3, 3)))
+    return out
+
+
+@dataclass(frozen=True)
+class Plant:
+    """The simulated machine: a pinocchio model plus drive and friction properties.
+
+    model: pinocchio Model with nq == nv (revolute/prismatic joints).
+    tool_frame: frame id of the tool tip (for contour error and workspace laws).
+    torque_limit: (n,) |τ| bound per joint, inf where unknown.
+    viscous, coulomb: (n,) friction coefficients (N·m·s/rad, N·m).
+    """
+
+    model: object
+    tool_frame: int
+    torque_limit: np.ndarray
+    viscous: np.ndarray
+    coulomb: np.ndarray
+
+    @staticmethod
+    def build(model, tool_frame: int, *, payload: float = 0.0, torque_limit=None,
+              viscous=0.0, coulomb=0.0) -> "Plant":
+        """The true plant: ``model`` plus ``payload`` kg at the tool, limits and friction."""
+        if model.nq != model.nv:
+            raise ValueError("the simulator needs nq == nv (no free-flyer or continuous joints)")
+        n = model.nv
+        limit = np.full(n, np.inf) if torque_limit is None else np.asarray(torque_limit, float).copy()
+        limit = np.where(np.isfinite(limit), limit, np.inf)
+        return Plant(with_payload(model, tool_frame, payload), tool_frame, limit,
+                     _per_joint(viscous, n, "viscous friction"), _per_joint(coulomb, n, "Coulomb friction"))
+
+    @property
+    def n(self) -> int:
+        return self.model.nv
+
+    @property
+    def has_friction(self) -> bool:
+        return bool(np.any(self.viscous) or np.any(self.coulomb))
+
+    @property
+    def saturates(self) -> bool:
+        return bool(np.any(np.isfinite(self.torque_limit)))
+
+    def friction(self, qd: np.ndarray) -> np.ndarray:
+        """Friction torque τ_f opposing the motion."""
+        return self.viscous * qd + self.coulomb * np.sign(qd)
+
+    def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Total mechanical energy ½θ̇ᵀMθ̇ + V(θ) at each row of (k, n) states (J)."""
+        import pinocchio as pin
+
+        data = self.model.createData()
+        q = np.atleast_2d(q)
+        qd = np.atleast_2d(qd)
+        return np.array([pin.computeKineticEnergy(self.model, data, a, b)
+                         + pin.computePotentialEnergy(self.model, data, a) for a, b in zip(q, qd)])
+
+    def tool_positions(self, q: np.ndarray) -> np.ndarray:
+        """Tool-frame origin in the model's base frame at each row of (k, n) joint positions."""
+        import pinocchio as pin
+
+        data = self.model.createData()
+        out = np.empty((len(q), 3))
+        for i, qi in enumerate(q):
+            pin.framesForwardKinematics(self.model, data, qi)
+            out[i] = data.oMf[self.tool_frame].translation
+        return out

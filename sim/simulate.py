@@ -1,0 +1,179 @@
+"""The servo loop: a controller at the servo rate driving the plant through the reference.
+
+Each servo period the (optionally quantised) encoders are read, the controller
+computes τ, the drive saturates it, and the plant integrates
+M(θ)θ̈ + C(θ,θ̇)θ̇ + N(θ) = τ - τ_f over the period with τ held (zero-order hold),
+which is what a digital servo does.  Integrators: ``euler`` (semi-implicit
+Euler, one ABA per period, symplectic so the energy of the free plant stays
+bounded) and ``rk4`` (four ABA per sub-step, for accuracy checks).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.trajectory import Trajectory
+from sim.plant import Plant
+
+INTEGRATORS = ("euler", "rk4")
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Sampled run of the servo loop, one row per servo period.
+
+    t: (N,) times.  q, qd: (N, n) plant state at t.  q_ref, qd_ref, qdd_ref:
+    (N, n) reference.  tau_cmd: (N, n) torque the controller asked for; tau:
+    (N, n) torque applied after saturation.  line: (N,) G-code line of the
+    reference piece.  estimates: (N, p) the adaptive controller's parameter
+    estimates after each period (None for other laws), estimate_names their
+    names and estimate_truth the plant's true values.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_ref: np.ndarray
+    qd_ref: np.ndarray
+    qdd_ref: np.ndarray
+    tau_cmd: np.ndarray
+    tau: np.ndarray
+    line: np.ndarray
+    estimates: np.ndarray | None = None
+    estimate_names: tuple[str, ...] = ()
+    estimate_truth: np.ndarray | None = None
+
+    @property
+    def error(self) -> np.ndarray:
+        """Joint tracking error e = θ_d - θ, (N, n)."""
+        return self.q_ref - self.q
+
+
+def reference(trajectory: Trajectory, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """θ_d, θ̇_d, θ̈_d at times ``t``; after the end the reference holds the final position at rest."""
+    tc = np.clip(t, trajectory.start_time, trajectory.breaks[-1])
+    q, qd, qdd = (trajectory.evaluate(tc, k) for k in range(3))
+    after = t > trajectory.breaks[-1]
+    qd[after] = 0.0
+    qdd[after] = 0.0
+    return q, qd, qdd
+
+
+def _euler(model, data, dt, plant):
+    import pinocchio as pin
+
+    aba = pin.aba
+    if plant.has_friction:
+        friction = plant.friction
+
+        def step(q, qd, tau):
+            qd = qd + dt * aba(model, data, q, qd, tau - friction(qd))
+            return q + dt * qd, qd
+    else:
+        def step(q, qd, tau):
+            qd = qd + dt * aba(model, data, q, qd, tau)
+            return q + dt * qd, qd
+    return step
+
+
+def _rk4(model, data, dt, plant):
+    import pinocchio as pin
+
+    aba = pin.aba
+    friction = plant.friction if plant.has_friction else (lambda qd: 0.0)
+
+    def f(q, qd, tau):
+        return aba(model, data, q, qd, tau - friction(qd))
+
+    def step(q, qd, tau):
+        k1q, k1v = qd, f(q, qd, tau)
+        k2q = qd + 0.5 * dt * k1v
+        k2v = f(q + 0.5 * dt * k1q, k2q, tau)
+        k3q = qd + 0.5 * dt * k2v
+        k3v = f(q + 0.5 * dt * k2q, k3q, tau)
+        k4q = qd + dt * k3v
+        k4v = f(q + dt * k3q, k4q, tau)
+        return (q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q),
+                qd + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v))
+    return step
+
+
+def _stepper(plant: Plant, data, dt: float, integrator: str, substeps: int):
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    if substeps < 1:
+        raise ValueError("substeps must be >= 1")
+    h = dt / substeps
+    one = (_euler if integrator == "euler" else _rk4)(plant.model, data, h, plant)
+    if substeps == 1:
+        return one
+
+    def step(q, qd, tau):
+        for _ in range(substeps):
+            q, qd = one(q, qd, tau)
+        return q, qd
+    return step
+
+
+def simulate(plant: Plant, controller, trajectory: Trajectory, rate: float, *,
+             duration: float | None = None, q0=None, qd0=None, integrator: str = "euler",
+             substeps: int = 1, encoder_counts: int | None = None) -> SimResult:
+    """Run ``controller`` on ``plant`` tracking ``trajectory`` at ``rate`` Hz.
+
+    duration: simulated time (default: the trajectory's; longer holds the end).
+    q0, qd0: initial plant state (default: the reference's).  encoder_counts:
+    encoder counts per revolution (per metre for prismatic joints); the
+    controller then sees quantised positions and velocities from their
+    backward difference, as a drive without a tachometer does.
+    """
+    if rate <= 0:
+        raise ValueError("rate must be positive")
+    dt = 1.0 / rate
+    duration = trajectory.duration if duration is None else float(duration)
+    steps = int(np.floor(duration * rate + 1e-9)) + 1
+    t = trajectory.start_time + dt * np.arange(steps)
+    q_ref, qd_ref, qdd_ref = reference(trajectory, t)
+    n = plant.n
+    if q_ref.shape[1] != n:
+        raise ValueError(f"trajectory has {q_ref.shape[1]} joints, the machine {n}")
+    q = np.array(q_ref[0] if q0 is None else q0, dtype=float)
+    qd = np.array(qd_ref[0] if qd0 is None else qd0, dtype=float)
+
+    data = plant.model.createData()
+    step = _stepper(plant, data, dt, integrator, substeps)
+    torque = controller.torque
+    records = getattr(controller, "estimates", None) is not None
+    out_q = np.empty((steps, n))
+    out_qd = np.empty((steps, n))
+    out_tau = np.empty((steps, n))
+    out_est = np.empty((steps, len(controller.estimates))) if records else None
+    lo, hi = -plant.torque_limit, plant.torque_limit
+    clip = plant.saturates
+    res = None if not encoder_counts else 2 * np.pi / float(encoder_counts)
+    q_seen_prev = None
+
+    for k, (tk, ref) in enumerate(zip(t.tolist(), zip(q_ref, qd_ref, qdd_ref))):
+        out_q[k] = q
+        out_qd[k] = qd
+        if res is None:
+            tau = torque(tk, q, qd, ref)
+        else:
+            q_seen = np.round(q / res) * res
+            qd_seen = qd if q_seen_prev is None else (q_seen - q_seen_prev) * rate
+            q_seen_prev = q_seen
+            tau = torque(tk, q_seen, qd_seen, ref)
+        out_tau[k] = tau
+        if records:
+            out_est[k] = controller.estimates
+        if clip:
+            tau = np.minimum(np.maximum(tau, lo), hi)
+        q, qd = step(q, qd, tau)
+
+    applied = np.clip(out_tau, lo, hi) if clip else out_tau
+    names, truth = (), None
+    if records:
+        names = tuple(controller.estimate_names)
+        truth = controller.true_parameters(plant.model)
+    return SimResult(t, out_q, out_qd, q_ref, qd_ref, qdd_ref, out_tau, applied,
+                     trajectory.line_at(t), out_est, names, truth)
