@@ -6,6 +6,7 @@ from pathlib import Path
 
 import gcode
 from ik.jointpath import JointPath
+from planner.lookahead import SpeedPlan
 from planner.plan import PlanOptions, plan
 from planner.trajectory import Trajectory
 from planner.verify import Report, verify
@@ -30,6 +31,7 @@ class Compiled:
     via: gcode.ViaPoints
     joint_path: JointPath
     trajectory: Trajectory
+    speeds: SpeedPlan
     report: Report
 
 
@@ -47,7 +49,7 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     max_step = None if machine.kinematics == "cartesian" else options.max_step
     via = program.toolpath.discretize(options.chord_tol, max_step)
     jp = machine.solve(via)
-    traj = plan(jp, machine.limits, PlanOptions(method=options.method))
-    report = verify(traj, machine.limits, machine_torque(machine))
-    return Compiled(program, via, jp, traj, report)
+    planned = plan(jp, machine.limits, PlanOptions(method=options.method))
+    report = verify(planned.trajectory, machine.limits, machine_torque(machine))
+    return Compiled(program, via, jp, planned.trajectory, planned.speeds, report)
 

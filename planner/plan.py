@@ -6,12 +6,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from ik.jointpath import JointLimits, JointPath
-from planner.lookahead import segment_slopes, via_speeds
+from planner.lookahead import SpeedPlan, segment_slopes, via_speeds
 from planner.ruckig_segments import SegmentPlanner
 from planner.trajectory import Trajectory
 
 #: Boundary velocities are kept this far inside the velocity bound so rounding never crosses it.
 VELOCITY_MARGIN = 1e-9
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The timed trajectory and the path speeds at the via points that shaped it."""
+
+    trajectory: Trajectory
+    speeds: SpeedPlan
 
 
 @dataclass(frozen=True)
@@ -36,7 +44,7 @@ def path_lengths(jp: JointPath) -> np.ndarray:
     return np.where(dp > 0, dp, dr)
 
 
-def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions()) -> Trajectory:
+def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions()) -> Plan:
     """The trajectory through every via point of ``jp`` within ``limits``.
 
     Each segment's duration is at least what the programmed feed implies
@@ -49,8 +57,8 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     q, via = jp.q, jp.via
     m, n = q.shape
     ds = path_lengths(jp)
-    sdot = via_speeds(q, jp.dq_ds, via.speed, ds, limits.velocity, limits.acceleration)
-    qd = np.clip(sdot[:, None] * jp.dq_ds, -limits.velocity * (1 - VELOCITY_MARGIN),
+    speeds = via_speeds(q, jp.dq_ds, via.speed, ds, limits.velocity, limits.acceleration)
+    qd = np.clip(speeds.speed[:, None] * jp.dq_ds, -limits.velocity * (1 - VELOCITY_MARGIN),
                  limits.velocity * (1 - VELOCITY_MARGIN))
     slope = segment_slopes(q, jp.dq_ds, ds)
     planner = SegmentPlanner(limits.velocity, limits.acceleration, limits.jerk)
@@ -88,5 +96,5 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
             hold(i, via.dwell[i])
     if not coeffs:
         hold(0, 0.0)
-    return Trajectory(np.concatenate(breaks), np.concatenate(coeffs), jp.joint_names,
-                      np.concatenate(lines))
+    traj = Trajectory(np.concatenate(breaks), np.concatenate(coeffs), jp.joint_names, np.concatenate(lines))
+    return Plan(traj, speeds)

@@ -28,7 +28,7 @@ LIMITS = JointLimits(np.array([[-1, 1]] * 3), np.full(3, 0.1), np.full(3, 2.0), 
 
 def test_plan_passes_through_every_via_point_within_limits():
     _, via, jp = cartesian_path(ROWS)
-    tr = plan(jp, LIMITS)
+    tr = plan(jp, LIMITS).trajectory
     at_breaks = tr.evaluate(tr.breaks)
     dist = np.min(np.linalg.norm(at_breaks[None, :, :] - jp.q[:, None, :], axis=2), axis=1)
     assert dist.max() < 1e-12
@@ -46,7 +46,7 @@ def test_plan_passes_through_every_via_point_within_limits():
 
 def test_segment_duration_at_least_length_over_feed():
     _, via, jp = cartesian_path(ROWS)
-    tr = plan(jp, LIMITS)
+    tr = plan(jp, LIMITS).trajectory
     # line 2 is 40 mm at 20 mm/s: at least 2 s on line 2
     on_2 = tr.line == 2
     assert np.sum(np.diff(tr.breaks)[on_2]) >= 2.0 - 1e-9
