@@ -6,6 +6,7 @@ from pathlib import Path
 
 import gcode
 from ik.jointpath import JointPath
+from planner.blend import blend_corners
 from planner.lookahead import SpeedPlan
 from planner.plan import PlanOptions, plan
 from planner.trajectory import Trajectory
@@ -47,7 +48,8 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     source = Path(path).read_text(errors="replace") if text is None else text
     program = gcode.parse(source, str(path), gcode.ParseOptions(dialect=options.dialect))
     max_step = None if machine.kinematics == "cartesian" else options.max_step
-    via = program.toolpath.discretize(options.chord_tol, max_step)
+    toolpath = blend_corners(program.toolpath, machine.default_tolerance)
+    via = toolpath.discretize(options.chord_tol, max_step)
     jp = machine.solve(via)
     planned = plan(jp, machine.limits, PlanOptions(method=options.method))
     report = verify(planned.trajectory, machine.limits, machine_torque(machine))

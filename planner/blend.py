@@ -1,0 +1,78 @@
+"""Corner blending (G64 P): replace the corner between two feed lines by a tangent arc within tolerance.
+
+At a corner turning by θ between lines u1 → u2, the circle tangent to both
+lines at distance d = R·tan(θ/2) from the corner passes the corner at
+δ = R·(1/cos(θ/2) − 1); with δ = P, R = P·cos(θ/2) / (1 − cos(θ/2)).  The
+blend takes at most half of either line (the other half belongs to the line's
+other corner), as LinuxCNC's planner does.  The path stays tangent-continuous,
+so the look-ahead keeps speed through the corner, limited by the arc's
+curvature; a tolerance of 0 (G61) keeps the exact stop.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from gcode.toolpath import ARC, LINEAR, Toolpath
+
+#: Corners turning more than this (rad) are reversals: they stop exactly.
+MAX_TURN = np.deg2rad(175.0)
+#: Corners turning less than this are already smooth.
+MIN_TURN = np.deg2rad(0.5)
+
+
+def blend_corners(tp: Toolpath, default_tolerance: float) -> Toolpath:
+    """The toolpath with every eligible line-line corner rounded within its tolerance (m).
+
+    The tolerance of a corner is that of the move arriving at it (nan: ``default_tolerance``).
+    """
+    n = len(tp)
+    if n < 2:
+        return tp
+    a, b = np.arange(n - 1), np.arange(1, n)
+    tol = np.where(np.isnan(tp.tolerance[a]), default_tolerance, tp.tolerance[a])
+    u = tp.end - tp.start
+    length = np.linalg.norm(u, axis=1)
+    u = np.divide(u, length[:, None], out=np.zeros_like(u), where=length[:, None] > 0)
+    cos_turn = np.clip(np.einsum("ij,ij->i", u[a], u[b]), -1.0, 1.0)
+    turn = np.arccos(cos_turn)
+    still_rotary = np.all(tp.rotary_start == tp.rotary_end, axis=1)
+    ok = ((tp.kind[a] == LINEAR) & (tp.kind[b] == LINEAR) & (tol > 0)
+          & (length[a] > 0) & (length[b] > 0) & (turn > MIN_TURN) & (turn < MAX_TURN)
+          & np.all(np.isclose(tp.end[a], tp.start[b], rtol=0, atol=1e-12), axis=1)
+          & still_rotary[a] & still_rotary[b])
+    k = np.flatnonzero(ok)
+    if k.size == 0:
+        return tp
+    half = 0.5 * turn[k]
+    radius = tol[k] * np.cos(half) / (1.0 - np.cos(half))
+    d = np.minimum(radius * np.tan(half), 0.5 * np.minimum(length[k], length[k + 1]))
+    radius = d / np.tan(half)
+    corner = tp.end[k]
+    p_in = corner - u[k] * d[:, None]
+    p_out = corner + u[k + 1] * d[:, None]
+    bis = u[k + 1] - u[k]
+    bis /= np.linalg.norm(bis, axis=1)[:, None]
+    center = corner + bis * (radius / np.cos(half))[:, None]
+    axis = np.cross(u[k], u[k + 1])
+    axis /= np.linalg.norm(axis, axis=1)[:, None]
+
+    start, end = tp.start.copy(), tp.end.copy()
+    end[k] = p_in
+    start[k + 1] = p_out
+    # Output order: each original row, followed by the blend of the corner after it.
+    order = np.concatenate([np.arange(n), k + 0.5])
+    rank = np.argsort(order, kind="stable")
+    nan3 = np.full((k.size, 3), np.nan)
+
+    def col(orig, blend):
+        return np.concatenate([orig, blend])[rank]
+
+    return Toolpath(
+        kind=col(tp.kind, np.full(k.size, ARC, dtype=tp.kind.dtype)),
+        start=col(start, p_in), end=col(end, p_out),
+        center=col(tp.center, center), axis=col(tp.axis, axis), angle=col(tp.angle, turn[k]),
+        rotary_start=col(tp.rotary_start, tp.rotary_end[k]), rotary_end=col(tp.rotary_end, tp.rotary_end[k]),
+        feed=col(tp.feed, np.fmin(tp.feed[k], tp.feed[k + 1])), duration=col(tp.duration, np.full(k.size, np.nan)),
+        tolerance=col(tp.tolerance, tol[k]), line=col(tp.line, tp.line[k]),
+    )
+
