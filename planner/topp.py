@@ -1,0 +1,106 @@
+"""Time-optimal path parametrisation (TOPP-RA via toppra): the lower bound and the `toppra` method.
+
+The joint path between two stops (corners, dwells, start, end) is a cubic
+spline q(s) through the via points over tool-path length s; toppra finds the
+fastest ṡ(s) under joint velocity and acceleration bounds and the programmed
+feed as a path-speed bound (an extra coordinate equal to s with the feed as
+its velocity limit).  Without a jerk bound this is a lower bound on every
+jerk-limited trajectory along the same path (FIELD-NOTES: jerk costs 10–20 %).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ik.jointpath import JointLimits, JointPath
+
+#: Stand-in bound (m/s) for rapids, whose speed only the joints limit.
+UNBOUNDED = 1e6
+#: Grid points per via-point interval (toppra enforces constraints only at grid points).
+GRID_PER_INTERVAL = 2
+#: Halvings of the first and last interval of each stretch (see _grid).
+STOP_REFINEMENT = 12
+
+
+@dataclass(frozen=True)
+class ToppPiece:
+    """One stop-to-stop stretch: its via-point range and the toppra trajectory over it."""
+
+    first: int
+    last: int
+    trajectory: object  # toppra's interpolator, callable at times in [0, duration]
+    duration: float
+
+
+def stop_to_stop(jp: JointPath) -> list[tuple[int, int]]:
+    """Index ranges [first, last] between points where the path stops (speed 0)."""
+    stops = np.flatnonzero((jp.via.speed == 0) | (jp.via.dwell > 0))
+    stops = np.union1d(stops, [0, len(jp) - 1])
+    return [(int(a), int(b)) for a, b in zip(stops[:-1], stops[1:]) if b > a]
+
+
+def _path_parameter(jp: JointPath, first: int, last: int) -> np.ndarray:
+    dp = np.linalg.norm(np.diff(jp.via.position[first:last + 1], axis=0), axis=1)
+    dr = np.linalg.norm(np.diff(jp.via.rotary[first:last + 1], axis=0), axis=1)
+    return np.concatenate([[0.0], np.cumsum(np.where(dp > 0, dp, dr))])
+
+
+def _grid(s: np.ndarray, feed: np.ndarray) -> np.ndarray:
+    """GRID_PER_INTERVAL points per via interval, refined geometrically around
+    both stops and every change of feed.
+
+    Where the speed must change quickly (ṡ ~ √s off a stop, or a step in the
+    feed bound) a uniform grid resolves it badly; the halving points make the
+    parametrisation converge there.
+    """
+    uniform = np.concatenate([np.linspace(a, b, GRID_PER_INTERVAL + 1) for a, b in zip(s[:-1], s[1:])])
+    h = 2.0 ** -np.arange(1, STOP_REFINEMENT + 1)
+    step = np.diff(s)
+    change = np.flatnonzero(feed[1:-1] != feed[2:]) + 1  # feed of the move after point k differs
+    extra = [s[0] + step[0] * h, s[-1] - step[-1] * h]
+    for k in change:
+        extra += [s[k] - step[k - 1] * h, s[k] + step[k] * h]
+    return np.unique(np.concatenate([uniform] + extra))
+
+
+def topp_pieces(jp: JointPath, limits: JointLimits) -> list[ToppPiece]:
+    """toppra on every stop-to-stop stretch of ``jp``; raises ValueError where toppra fails."""
+    import toppra
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    toppra.setup_logging("WARNING")
+    vlim = np.column_stack([-limits.velocity, limits.velocity])
+    alim = np.vstack([np.column_stack([-limits.acceleration, limits.acceleration]), [[-UNBOUNDED, UNBOUNDED]]])
+    pieces = []
+    for first, last in stop_to_stop(jp):
+        s = _path_parameter(jp, first, last)
+        keep = np.concatenate([[True], np.diff(s) > 1e-12])
+        s, idx = s[keep], np.arange(first, last + 1)[keep]
+        if s.size < 2:
+            continue
+        feed = jp.via.feed[idx]
+        feed = np.where(np.isfinite(feed) & (feed > 0), feed, UNBOUNDED)
+        waypoints = np.column_stack([jp.q[idx], s])
+        bc = "not-a-knot" if s.size > 3 else "natural"
+        path = toppra.SplineInterpolator(s, waypoints, bc_type=bc)
+
+        def path_vlim(x, s=s, feed=feed):
+            k = np.clip(np.searchsorted(s, x, side="left"), 1, s.size - 1)
+            return np.vstack([vlim, [[-feed[k], feed[k]]]])
+
+        cons = [constraint.JointVelocityConstraintVarying(path_vlim),
+                constraint.JointAccelerationConstraint(alim)]
+        grid = _grid(s, feed)
+        inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        traj = inst.compute_trajectory(0.0, 0.0)
+        if traj is None:
+            raise ValueError(f"toppra found no feasible parametrisation between via points {first} and {last}")
+        pieces.append(ToppPiece(first, last, traj, float(traj.duration)))
+    return pieces
+
+
+def topp_bound(jp: JointPath, limits: JointLimits) -> float:
+    """Cycle time (s) of the velocity/acceleration time-optimal parametrisation plus the dwells."""
+    return float(sum(p.duration for p in topp_pieces(jp, limits)) + np.sum(jp.via.dwell))

@@ -1,0 +1,41 @@
+"""TOPP lower bound (toppra): the analytic minimum time of a straight feed move; the jerk-limited plan is never faster."""
+import numpy as np
+import pytest
+
+from gcode.toolpath import LINEAR, Toolpath
+from ik.jointpath import JointLimits, JointPath
+from planner.plan import plan
+from planner.topp import stop_to_stop, topp_bound
+
+N3 = [np.nan] * 3
+LIMITS = JointLimits(np.array([[-1, 1]] * 3), np.full(3, 0.1), np.full(3, 2.0), np.full(3, 50.0), np.full(3, np.nan))
+
+
+def straight(feeds, ends):
+    n = len(feeds)
+    starts = [[0, 0, 0]] + ends[:-1]
+    tp = Toolpath.from_rows(dict(kind=[LINEAR] * n, start=starts, end=ends, center=[N3] * n, axis=[N3] * n,
+                                 angle=[0] * n, rotary_start=[[0] * 3] * n, rotary_end=[[0] * 3] * n, feed=feeds,
+                                 duration=[np.nan] * n, tolerance=[np.nan] * n, line=list(range(1, n + 1))))
+    via = tp.discretize(1e-5, 0.002)
+    return JointPath(("x", "y", "z"), via.position.copy(), via.tangent.copy(), np.full(len(via), np.inf), via)
+
+
+def test_bound_equals_trapezoid_minimum_time():
+    jp = straight([0.02], [[0.04, 0, 0]])
+    # rest to rest at feed F under acceleration a: T = L/F + F/a
+    assert topp_bound(jp, LIMITS) == pytest.approx(0.04 / 0.02 + 0.02 / 2.0, rel=1e-3)
+
+
+def test_feed_change_and_corner_split_the_path():
+    jp = straight([0.02, 0.05, 0.05], [[0.02, 0, 0], [0.06, 0, 0], [0.06, 0.03, 0]])
+    assert len(stop_to_stop(jp)) == 2  # one corner stop at (0.06, 0, 0)
+    # x: 0.02 m at 20 mm/s then 0.04 m at 50 mm/s, rest to rest, a = 2 (speed-up after the
+    # feed change takes (0.05² - 0.02²)/(2a) of path); y: 0.03 m at 50 mm/s rest to rest
+    up = (0.05**2 - 0.02**2) / (2 * 2.0)
+    t_up = (0.05 - 0.02) / 2.0
+    t_x = 0.02 / 2.0 + (0.02 - 0.02**2 / 4.0) / 0.02 + t_up + (0.04 - up - 0.05**2 / 4.0) / 0.05 + 0.05 / 2.0
+    t_y = 0.03 / 0.05 + 0.05 / 2.0
+    bound = topp_bound(jp, LIMITS)
+    assert bound == pytest.approx(t_x + t_y, rel=2e-3)
+    assert plan(jp, LIMITS).trajectory.duration >= bound * (1 - 2e-3)
