@@ -79,14 +79,16 @@ class Toolpath:
         out[arcs] = np.hypot(r_mean * self.angle[arcs], g.h1 - g.h0)
         return out
 
-    def discretize(self, chord_tol: float = 1e-5, max_step: float | None = None) -> "ViaPoints":
+    def discretize(self, chord_tol: float = 1e-5, max_step: float | None = None,
+                   min_steps: np.ndarray | None = None) -> "ViaPoints":
         """Via points along the path: arcs split so the chord error stays within
-        ``chord_tol`` (m); any move split into steps no longer than ``max_step`` (m).
+        ``chord_tol`` (m); any move split into steps no longer than ``max_step`` (m)
+        and into at least ``min_steps[row]`` equal steps.
 
         Point 0 is the start of the first segment; every other point ends a
         sub-step of one segment.  Dwells add their time to the point they stop at.
         """
-        return _discretize(self, chord_tol, max_step)
+        return _discretize(self, chord_tol, max_step, min_steps)
 
 
 @dataclass(frozen=True)
@@ -164,7 +166,8 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
-def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None) -> ViaPoints:
+def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
+                min_steps: np.ndarray | None) -> ViaPoints:
     if chord_tol <= 0:
         raise ValueError("chord tolerance must be positive")
     n = len(tp)
@@ -179,6 +182,8 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None) -> ViaPo
         steps[arcs] = np.maximum(1, np.ceil(geo.angle / np.maximum(dphi, 1e-9))).astype(np.int64)
     if max_step is not None:
         steps = np.where(moving, np.maximum(steps, np.ceil(length / max_step)), 0).astype(np.int64)
+    if min_steps is not None:
+        steps = np.where(moving, np.maximum(steps, min_steps), 0).astype(np.int64)
 
     seg = np.repeat(np.arange(n), steps)
     first = np.cumsum(steps) - steps
