@@ -1,0 +1,1 @@
+"""One module per machine kind, each defining a ``Kinematics`` class (see base.py)."""

@@ -1,0 +1,66 @@
+"""The one interface every kinematics module implements (in the spirit of Klipper's klippy/kinematics).
+
+A module's ``Kinematics`` class maps joint positions q (k, n) to the pose of the machine's
+tool_frame (the flange) in its base frame and back.  The Machine adds the work frame, the
+TCP offset, the via-point bookkeeping and the checks; a module only knows its geometry.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ik.jointpath import JointLimits
+from ik.machine_file import MachineSpec
+from ik.se3 import rot
+
+
+class Kinematics:
+    """Base class: forward kinematics, Jacobian, IK, and how A/B/C words orient the tool.
+
+    task_rows: the rows of the 6-vector twist (v; w) the joints control (the rest follow).
+    rotary_words: the rotary G-code words (subset of "ABC") the machine can follow.
+    never_singular: the Jacobian has full rank everywhere (sigma_min reported as inf).
+    revolute: (n,) bool, angular joints (continuous modulo 2 pi); the rest are prismatic.
+    branch_names: names of the closed-form branches (empty for numerical IK).
+    """
+
+    task_rows: tuple = (0, 1, 2, 3, 4, 5)
+    rotary_words: str = "ABC"
+    never_singular: bool = False
+    branch_names: tuple = ()
+
+    def __init__(self, spec: MachineSpec, limits: JointLimits, frame=None):
+        self.spec = spec
+        self.limits = limits
+        self.frame = frame  # ik.model.FrameKinematics of the URDF's tool_frame, when there is a URDF
+        self.joint_names = tuple(str(j["name"]) for j in spec.joints)
+        self.revolute = np.zeros(len(self.joint_names), dtype=bool)
+
+    @property
+    def n(self) -> int:
+        return len(self.joint_names)
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """(k, 4, 4) poses of the tool_frame in the base frame."""
+        raise NotImplementedError
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """(k, 6, n) geometric Jacobian at the tool_frame origin, base axes, linear rows first."""
+        raise NotImplementedError
+
+    def solve(self, T: np.ndarray, seed: np.ndarray, config: str | None) -> np.ndarray:
+        """Joint positions (k, n) placing the tool_frame at T (k, 4, 4), continuing from ``seed``.
+
+        Raises ik.errors.PointError(index, message) for a pose it cannot reach on the branch.
+        """
+        raise NotImplementedError
+
+    def orientation(self, rotary: np.ndarray) -> np.ndarray:
+        """Tool orientation in the work frame for A, B, C (k, 3): Rz(C) Ry(B) Rx(A) R0 (fixed axes)."""
+        A, B, C = rotary.T
+        return rot(2, C) @ rot(1, B) @ rot(0, A) @ self.spec.tool_orientation
+
+    def angular_rate(self, rotary: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        """Angular velocity (k, 3) of ``orientation`` per unit path for d(A, B, C)/ds = ``rate``."""
+        A, B, C = rotary.T
+        Rz, Rzy = rot(2, C), rot(2, C) @ rot(1, B)
+        return (np.array([0.0, 0.0, 1.0]) * rate[:, 2:3] + Rz[:, :, 1] * rate[:, 1:2] + Rzy[:, :, 0] * rate[:, 0:1])

@@ -1,0 +1,47 @@
+"""Closed-form IK over all via points at once: every branch computed, one kept from home or config."""
+from __future__ import annotations
+
+import numpy as np
+
+from ik.consistency import outside_limits, unwrap
+from ik.errors import MachineError, PointError
+from ik.kinematics.base import Kinematics
+
+
+class ClosedForm(Kinematics):
+    """A Kinematics whose IK is ``branches``: (k, B, n) solutions, nan where a branch has none."""
+
+    def branches(self, T: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def branch_of(self, q: np.ndarray) -> np.ndarray:
+        """(k,) index of the branch each configuration q (k, n) lies on."""
+        raise NotImplementedError
+
+    def branch_index(self, seed: np.ndarray, config: str | None) -> int:
+        """The branch to keep: the named ``config``, else the one the seed (home) lies on."""
+        if config is None:
+            return int(self.branch_of(seed[None, :])[0])
+        if config not in self.branch_names:
+            raise MachineError(self.spec.file, f"config {config!r} is not a branch of {self.spec.kinematics} "
+                                               f"kinematics; branches: {', '.join(self.branch_names)}")
+        return self.branch_names.index(config)
+
+    def solve(self, T, seed, config):
+        b = self.branch_index(seed, config)
+        cands = self.branches(T)
+        q = cands[:, b]
+        missing = np.isnan(q).any(axis=1)
+        if missing.any():
+            i = int(np.argmax(missing))
+            raise PointError(i, self._unreachable(cands[i], b, T[i]))
+        return unwrap(q, self.revolute, seed)
+
+    def _unreachable(self, cand_i: np.ndarray, b: int, T_i: np.ndarray) -> str:
+        others = [self.branch_names[j] for j in range(len(cand_i))
+                  if j != b and not np.isnan(cand_i[j]).any() and not outside_limits(cand_i[j:j + 1], self.limits)[0]]
+        where = ", ".join(f"{x:.6g}" for x in T_i[:3, 3])
+        if others:
+            return (f"the pose at ({where}) m in the base frame has no solution on branch {self.branch_names[b]}; "
+                    f"it needs a branch flip to {others[0]}")
+        return f"the pose at ({where}) m in the base frame is out of reach (no IK branch reaches it)"

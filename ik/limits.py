@@ -1,0 +1,54 @@
+"""The limits table of a machine: TOML [[joint]] entries, filled in from the URDF where they are silent."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ik.errors import MachineError
+from ik.jointpath import JointLimits
+from ik.machine_file import MachineSpec
+
+
+def joint_limits(spec: MachineSpec, urdf_joints: dict | None) -> JointLimits:
+    """JointLimits in the TOML's joint order.
+
+    ``urdf_joints`` maps joint name -> dict(position=(lo, hi), velocity, torque) read from the
+    URDF; the TOML must then name exactly the URDF's moving joints.
+    """
+    names = [str(j["name"]) for j in spec.joints]
+    if len(set(names)) != len(names):
+        raise MachineError(spec.file, f"joint names repeat: {names}")
+    if urdf_joints is not None and set(names) != set(urdf_joints):
+        raise MachineError(spec.file, f"[[joint]] names {names} differ from the URDF's moving joints {list(urdf_joints)}")
+    rows = []
+    for j in spec.joints:
+        from_urdf = urdf_joints[j["name"]] if urdf_joints is not None else {}
+        rows.append(_row(spec, j, from_urdf))
+    pos, vel, acc, jerk, tau = (np.array(col, dtype=float) for col in zip(*rows))
+    return JointLimits(position=pos.reshape(-1, 2), velocity=vel, acceleration=acc, jerk=jerk, torque=tau)
+
+
+def _row(spec: MachineSpec, j: dict, from_urdf: dict):
+    name = j["name"]
+
+    def value(key, required=True):
+        v = j.get(key, from_urdf.get(key))
+        if v is None:
+            if required:
+                raise MachineError(spec.file, f"joint {name}: no {key} limit (give {key} = ... in its [[joint]] table)")
+            return math.nan
+        return v
+
+    lo, hi = (float(x) for x in value("position"))
+    if not lo < hi:
+        raise MachineError(spec.file, f"joint {name}: position limits [{lo}, {hi}] are not increasing")
+    out = [(lo, hi)]
+    for key in ("velocity", "acceleration", "jerk"):
+        v = float(value(key))
+        if not (v > 0 and math.isfinite(v)):
+            raise MachineError(spec.file, f"joint {name}: {key} limit must be a positive number, got {v}")
+        out.append(v)
+    tau = float(value("torque", required=False))
+    out.append(tau if tau > 0 else math.nan)
+    return out

@@ -1,0 +1,221 @@
+"""A Machine: one kinematics module with its work frame, TCP, limits and checks; solves via points."""
+from __future__ import annotations
+
+import importlib
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from gcode.toolpath import ViaPoints
+from ik.consistency import check_jumps, check_limits
+from ik.errors import IKError, MachineError, PointError
+from ik.inverse_jacobian import joint_rates
+from ik.jointpath import JointLimits, JointPath
+from ik.limits import joint_limits
+from ik.machine_file import TOOL_ROTATIONS, MachineSpec, read_machine_file
+from ik.registry import machine_path
+from ik.se3 import from_xyz_rpy, inverse, pose_error, transform
+
+#: kinematics name in a machine file -> module in ik/kinematics
+KINEMATICS = {
+    "cartesian": "cartesian",
+    "urdf": "urdf",
+}
+#: FK(IK(x)) must match the via point this closely (m, rad), else the point is unreachable.
+SOLVE_TOLERANCE = 1e-9
+
+
+def load_machine(name_or_path, *, work_origin=None, tool=None, config=None, tool_rotation=None) -> "Machine":
+    """The built-in machine ``name`` or the machine file at a path.
+
+    work_origin, tool: (x, y, z[, rx, ry, rz]) in m and rad (URDF roll-pitch-yaw), or a string
+    "x,y,z[,rx,ry,rz]" in the same units: replace the file's work frame (G-code zero in the
+    base frame) and TCP (in the tool_frame).  config: IK branch name.  tool_rotation: "fixed"/"free".
+    """
+    path = machine_path(name_or_path)
+    spec = read_machine_file(path)
+    changes = {}
+    if work_origin is not None:
+        changes["base_T_work"] = _placement(work_origin, "work origin", path)
+    if tool is not None:
+        changes["flange_T_tool"] = _placement(tool, "tool", path)
+    if config is not None:
+        changes["config"] = str(config)
+    if tool_rotation is not None:
+        if tool_rotation not in TOOL_ROTATIONS:
+            raise MachineError(path, f"tool rotation {tool_rotation!r}; use one of {', '.join(TOOL_ROTATIONS)}")
+        changes["tool_rotation"] = tool_rotation
+    return Machine(replace(spec, **changes))
+
+
+def _placement(value, what: str, path) -> np.ndarray:
+    if isinstance(value, str):
+        try:
+            value = [float(x) for x in value.split(",")]
+        except ValueError:
+            raise MachineError(path, f"{what} {value!r} must be x,y,z[,rx,ry,rz] numbers") from None
+    v = np.asarray(value, dtype=float).ravel()
+    if v.size not in (3, 6) or not np.all(np.isfinite(v)):
+        raise MachineError(path, f"{what} needs 3 or 6 finite numbers (x,y,z[,rx,ry,rz]), got {v.size}")
+    return from_xyz_rpy(v[:3], v[3:] if v.size == 6 else np.zeros(3))
+
+
+class Machine:
+    """Kinematics + limits of one machine, in the G-code (work) frame; see TEAM.md's Machine API."""
+
+    def __init__(self, spec: MachineSpec):
+        if spec.kinematics not in KINEMATICS:
+            raise MachineError(spec.file, f"kinematics {spec.kinematics!r} is unknown; known: {', '.join(sorted(KINEMATICS))}")
+        self.spec = spec
+        self._model = self._tcp_id = None
+        frame = None
+        urdf_joints = None
+        if spec.urdf is not None:
+            from ik.model import FrameKinematics, add_tcp_frame, load_urdf, urdf_joint_limits
+
+            self._model = load_urdf(spec.urdf)
+            urdf_joints = urdf_joint_limits(self._model)
+            names = [str(j["name"]) for j in spec.joints]
+            if names != list(urdf_joints):
+                raise MachineError(spec.file, f"[[joint]] tables must name the URDF's moving joints in its order "
+                                              f"{list(urdf_joints)}, got {names}")
+            flange_id = add_tcp_frame(self._model, spec.file, spec.tool_frame, np.eye(4))
+            self._tcp_id = add_tcp_frame(self._model, spec.file, spec.tool_frame, spec.flange_T_tool)
+            frame = FrameKinematics(self._model, flange_id, np.arange(self._model.nq))
+        self.limits: JointLimits = joint_limits(spec, urdf_joints)
+        module = importlib.import_module(f"ik.kinematics.{KINEMATICS[spec.kinematics]}")
+        self.kin = module.Kinematics(spec, self.limits, frame)
+        n = self.kin.n
+        self.home = spec.home if spec.home is not None else self.limits.position.mean(axis=1)
+        if len(self.home) != n:
+            raise MachineError(spec.file, f"home has {len(self.home)} values for {n} joints")
+        self.work_T_base = inverse(spec.base_T_work)
+        self._tool_T_flange = inverse(spec.flange_T_tool)
+
+    # -- the Machine API -------------------------------------------------------------
+    name = property(lambda self: self.spec.name)
+    kinematics = property(lambda self: self.spec.kinematics)
+    joint_names = property(lambda self: self.kin.joint_names)
+    servo_rate = property(lambda self: self.spec.servo_rate)
+    base_T_work = property(lambda self: self.spec.base_T_work.copy())
+    tool_frame = property(lambda self: self.spec.tool_frame)
+    urdf = property(lambda self: self.spec.urdf)
+    default_tolerance = property(lambda self: self.spec.default_tolerance)
+
+    def tool_pose(self, q) -> np.ndarray:
+        """(k, 4, 4) TCP poses in the G-code frame."""
+        return self.work_T_base @ self.kin.fk(np.atleast_2d(q)) @ self.spec.flange_T_tool
+
+    def tool_position(self, q) -> np.ndarray:
+        """(k, 3) TCP positions in the G-code frame."""
+        return self.tool_pose(q)[:, :3, 3]
+
+    def jacobian(self, q) -> np.ndarray:
+        """(6, n) at the TCP for one q (n,), G-code frame axes, linear rows first."""
+        return self._jacobians(np.atleast_2d(np.asarray(q, dtype=float)))[0]
+
+    def _jacobians(self, q: np.ndarray) -> np.ndarray:
+        J = self.kin.jacobian(q)
+        T = self.kin.fk(q)
+        r = np.einsum("kij,j->ki", T[:, :3, :3], self.spec.flange_T_tool[:3, 3])  # flange -> TCP, base axes
+        Jv = J[:, :3] - np.cross(r[:, :, None], J[:, 3:], axis=1)
+        R = self.work_T_base[:3, :3]
+        return np.concatenate([R @ Jv, R @ J[:, 3:]], axis=1)
+
+    def solve(self, via: ViaPoints) -> JointPath:
+        """Joint positions, directions dθ/ds and sigma_min at every via point (IKError with the line)."""
+        k = len(via)
+        try:
+            self._check_rotary_words(via)
+            T_work = self.targets(via)
+            T_flange = self.spec.base_T_work @ T_work @ self._tool_T_flange
+            q = self.kin.solve(T_flange, self.home, self.spec.config) if k else np.zeros((0, self.kin.n))
+            self._check_reached(q, T_work)
+            check_limits(q, self.limits, self.joint_names, self.kin.revolute)
+            J = self._jacobians(q)[:, list(self.kin.task_rows)] if k else np.zeros((0, len(self.kin.task_rows), self.kin.n))
+            V = np.concatenate([via.tangent, self.kin.angular_rate(via.rotary, via.rotary_rate)], axis=1)
+            dq_ds, sigma = joint_rates(J, V[:, list(self.kin.task_rows)]) if k else (np.zeros((0, self.kin.n)), np.zeros(0))
+            check_jumps(q, self._predicted_steps(J, T_work), self.joint_names)
+        except PointError as e:
+            raise IKError(int(via.line[e.index]), f"{self.name}: {e.message}") from None
+        if self.kin.never_singular:
+            sigma = np.full(k, np.inf)
+        return JointPath(joint_names=self.joint_names, q=q, dq_ds=dq_ds, sigma_min=sigma, via=via)
+
+    def targets(self, via: ViaPoints) -> np.ndarray:
+        """(k, 4, 4) TCP poses in the G-code frame the via points ask for."""
+        return transform(self.kin.orientation(via.rotary), via.position)
+
+    def _check_rotary_words(self, via: ViaPoints) -> None:
+        for c, word in enumerate("ABC"):
+            if word not in self.kin.rotary_words and len(via) and np.any(via.rotary[:, c] != 0):
+                i = int(np.argmax(via.rotary[:, c] != 0))
+                raise PointError(i, f"the program moves the {word} axis to {via.rotary[i, c]:.6g} rad, "
+                                    f"but the machine follows only {self.kin.rotary_words or 'no'} rotary words")
+
+    def _check_reached(self, q: np.ndarray, T_work: np.ndarray) -> None:
+        if not len(q):
+            return
+        dp, dr = pose_error(self.tool_pose(q), T_work)
+        if not any(r >= 3 for r in self.kin.task_rows):
+            dr = np.zeros_like(dr)
+        bad = (dp > SOLVE_TOLERANCE) | (dr > SOLVE_TOLERANCE)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise PointError(i, f"the pose cannot be reached: the closest joint solution misses it by "
+                                f"{dp[i]:.3g} m and {dr[i]:.3g} rad")
+
+    def _predicted_steps(self, J: np.ndarray, T_work: np.ndarray) -> np.ndarray:
+        """First-order joint steps J⁺Δx between consecutive via points, the larger of both ends."""
+        if len(T_work) < 2:
+            return np.zeros((0, self.kin.n))
+        dx = np.concatenate([np.diff(T_work[:, :3, 3], axis=0), _rotation_steps(T_work)], axis=1)[:, list(self.kin.task_rows)]
+        a, _ = joint_rates(J[:-1], dx)
+        b, _ = joint_rates(J[1:], dx)
+        return np.maximum(np.abs(a), np.abs(b))
+
+    # -- dynamics --------------------------------------------------------------------
+    def dynamics(self):
+        """(pinocchio.Model, TCP frame id) when the machine has a URDF, else None."""
+        return None if self._model is None else (self._model, self._tcp_id)
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """Joint torques/forces (k, n) by RNEA for states (k, n); needs a URDF."""
+        if self._model is None:
+            raise MachineError(self.spec.file, "no URDF: this machine has no dynamic model")
+        import pinocchio as pin
+
+        data = self._model.createData()
+        q, qd, qdd = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qd, qdd))
+        return np.array([pin.rnea(self._model, data, a, b, c) for a, b, c in zip(q, qd, qdd)])
+
+    def to_dict(self) -> dict:
+        """The machine as `nctraj machines --format json` prints it (SI units)."""
+        lim = self.limits
+        joints = []
+        for j, name in enumerate(self.joint_names):
+            row = {"name": name, "type": "revolute" if self.kin.revolute[j] else "prismatic",
+                   "position": [float(lim.position[j, 0]), float(lim.position[j, 1])],
+                   "velocity": float(lim.velocity[j]), "acceleration": float(lim.acceleration[j]),
+                   "jerk": float(lim.jerk[j]), "home": float(self.home[j])}
+            if np.isfinite(lim.torque[j]):
+                row["torque"] = float(lim.torque[j])
+            joints.append(row)
+        out = {"name": self.name, "kinematics": self.kinematics, "description": self.spec.description,
+               "file": str(self.spec.file), "servo_rate": self.servo_rate,
+               "default_tolerance": self.default_tolerance, "joints": joints,
+               "base_T_work": self.spec.base_T_work.tolist(), "tool_T": self.spec.flange_T_tool.tolist(),
+               "tool_rotation": self.spec.tool_rotation}
+        if self.kin.branch_names:
+            out["config"] = self.kin.branch_names[self.kin.branch_index(self.home, self.spec.config)]
+        if self.urdf is not None:
+            out["urdf"] = str(Path(self.urdf).resolve())
+            out["tool_frame"] = self.tool_frame
+        return out
+
+
+def _rotation_steps(T: np.ndarray) -> np.ndarray:
+    """Rotation vectors (k-1, 3), G-code axes, between consecutive orientations (small-angle, from the skew part)."""
+    dR = T[1:, :3, :3] @ np.swapaxes(T[:-1, :3, :3], 1, 2)
+    return 0.5 * np.stack([dR[:, 2, 1] - dR[:, 1, 2], dR[:, 0, 2] - dR[:, 2, 0], dR[:, 1, 0] - dR[:, 0, 1]], axis=1)

@@ -1,0 +1,155 @@
+"""Read and check a machine TOML file into a MachineSpec (no kinematics yet, just validated data).
+
+Format (lengths m, angles rad, SI limits)::
+
+    name = "ur5"                 # default: the file's stem
+    kinematics = "ur"            # a module of ik/kinematics
+    urdf = "ur5.urdf"            # relative to this file; optional for closed forms
+    tool_frame = "tool0"         # the URDF frame the kinematics solve for
+    servo_rate = 500.0           # Hz
+    default_tolerance = 1e-5     # m, path tolerance where G64 P is not given
+    home = [0.0, -1.2, ...]      # reference configuration: fixes the IK branch
+    config = "..."               # optional branch name, overrides the home's branch
+    tool_rotation = "fixed"      # or "free": rotation about the tool axis (6-axis arms)
+    [work]    origin = [x, y, z], rpy = [r, p, y]      # work frame (G-code zero) in the base frame
+    [tool]    offset = [x, y, z], rpy = [r, p, y]      # TCP in the tool_frame
+    [geometry] ...                                     # closed-form parameters
+    [[joint]] name, position = [lo, hi], velocity, acceleration, jerk, torque
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ik.errors import MachineError
+from ik.se3 import from_xyz_rpy
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # python < 3.11
+    import tomli as tomllib
+
+TOOL_ROTATIONS = ("fixed", "free")
+_TOP_KEYS = {"name", "kinematics", "description", "urdf", "tool_frame", "servo_rate",
+             "default_tolerance", "home", "config", "tool_rotation", "tool_orientation",
+             "max_tool_rotation_rate", "work", "tool", "geometry", "joint"}
+_JOINT_KEYS = {"name", "position", "velocity", "acceleration", "jerk", "torque"}
+
+
+@dataclass(frozen=True)
+class MachineSpec:
+    """A machine file's contents, checked; joints as given (URDF limits are merged later)."""
+
+    file: Path
+    name: str
+    kinematics: str
+    description: str
+    urdf: Path | None
+    tool_frame: str | None
+    base_T_work: np.ndarray
+    flange_T_tool: np.ndarray
+    tool_orientation: np.ndarray  # (3, 3) the tool's neutral orientation in the work frame
+    servo_rate: float
+    default_tolerance: float
+    home: np.ndarray | None
+    config: str | None
+    tool_rotation: str
+    max_tool_rotation_rate: float  # rad per m of path, for tool_rotation = "free"
+    geometry: dict = field(default_factory=dict)
+    joints: tuple = ()
+
+
+def read_machine_file(path: Path) -> MachineSpec:
+    """Parse and check ``path``; every problem is a MachineError naming the file and the key."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as e:
+        raise MachineError(path, f"cannot read the machine file ({e.strerror})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise MachineError(path, f"not valid TOML: {e}") from None
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise MachineError(path, f"unknown key(s) {', '.join(sorted(unknown))}; known keys are {', '.join(sorted(_TOP_KEYS))}")
+    get = _Getter(path)
+    if "kinematics" not in data:
+        raise MachineError(path, "missing key 'kinematics' (e.g. kinematics = \"cartesian\")")
+    urdf = data.get("urdf")
+    urdf_path = None
+    if urdf is not None:
+        urdf_path = (path.parent / get.string(data, "urdf")).resolve()
+        if not urdf_path.is_file():
+            raise MachineError(path, f"urdf file {urdf_path} does not exist")
+    tool_frame = data.get("tool_frame")
+    if urdf_path is not None and tool_frame is None:
+        raise MachineError(path, "a machine with a urdf needs tool_frame = \"<frame name>\"")
+    work = data.get("work", {})
+    tool = data.get("tool", {})
+    tool_rotation = data.get("tool_rotation", "fixed")
+    if tool_rotation not in TOOL_ROTATIONS:
+        raise MachineError(path, f"tool_rotation is {tool_rotation!r}; use one of {', '.join(TOOL_ROTATIONS)}")
+    joints = data.get("joint", [])
+    if not isinstance(joints, list) or not joints:
+        raise MachineError(path, "needs at least one [[joint]] table with name, acceleration and jerk")
+    for i, j in enumerate(joints):
+        bad = set(j) - _JOINT_KEYS
+        if bad or "name" not in j:
+            raise MachineError(path, f"[[joint]] number {i + 1}: unknown key(s) {sorted(bad)} or no name; keys are {sorted(_JOINT_KEYS)}")
+    home = data.get("home")
+    return MachineSpec(
+        file=path.resolve(),
+        name=str(data.get("name", path.stem)),
+        kinematics=get.string(data, "kinematics"),
+        description=str(data.get("description", "")),
+        urdf=urdf_path,
+        tool_frame=None if tool_frame is None else str(tool_frame),
+        base_T_work=from_xyz_rpy(get.vector(work, "origin", 3, "work.origin"), get.vector(work, "rpy", 3, "work.rpy")),
+        flange_T_tool=from_xyz_rpy(get.vector(tool, "offset", 3, "tool.offset"), get.vector(tool, "rpy", 3, "tool.rpy")),
+        tool_orientation=from_xyz_rpy(np.zeros(3), get.vector(data, "tool_orientation", 3, "tool_orientation"))[:3, :3],
+        servo_rate=get.positive(data, "servo_rate", 1000.0),
+        default_tolerance=get.positive(data, "default_tolerance", 1e-5),
+        home=None if home is None else get.vector(data, "home", len(joints), "home"),
+        config=None if data.get("config") is None else str(data["config"]),
+        tool_rotation=tool_rotation,
+        max_tool_rotation_rate=get.positive(data, "max_tool_rotation_rate", 20.0),
+        geometry={k: get.number(data["geometry"], k, f"geometry.{k}") for k in data.get("geometry", {})},
+        joints=tuple(joints),
+    )
+
+
+class _Getter:
+    """Typed look-ups that raise MachineError naming the file and the key."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def string(self, table, key):
+        v = table[key]
+        if not isinstance(v, str):
+            raise MachineError(self.path, f"{key} must be a string, got {v!r}")
+        return v
+
+    def number(self, table, key, label):
+        v = table[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise MachineError(self.path, f"{label} must be a finite number, got {v!r}")
+        return float(v)
+
+    def positive(self, table, key, default):
+        if key not in table:
+            return default
+        v = self.number(table, key, key)
+        if v <= 0:
+            raise MachineError(self.path, f"{key} must be positive, got {v}")
+        return v
+
+    def vector(self, table, key, n, label):
+        v = table.get(key, [0.0] * n)
+        ok = isinstance(v, list) and len(v) == n and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v)
+        if not ok:
+            raise MachineError(self.path, f"{label} must be a list of {n} finite numbers, got {v!r}")
+        return np.asarray(v, dtype=float)

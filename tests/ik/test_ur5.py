@@ -1,0 +1,128 @@
+"""ur5: the URDF against the published DH chain, IK round trips, Jacobian, the sample work box."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import ik
+from ikcheck import line_path, rotary_words, via_points
+
+DH_D = [0.089159, 0, 0, 0.10915, 0.09465, 0.0823]
+DH_A = [0, -0.425, -0.39225, 0, 0, 0]
+DH_ALPHA = [np.pi / 2, 0, 0, np.pi / 2, -np.pi / 2, 0]
+
+
+def dh_fk(q):
+    """Standard DH product Rz(q) Tz(d) Tx(a) Rx(alpha), written out independently of ik."""
+    T = np.eye(4)
+    for qi, d, a, al in zip(q, DH_D, DH_A, DH_ALPHA):
+        c, s, ca, sa = np.cos(qi), np.sin(qi), np.cos(al), np.sin(al)
+        T = T @ np.array([[c, -s * ca, s * sa, a * c], [s, c * ca, -c * sa, a * s], [0, sa, ca, d], [0, 0, 0, 1]])
+    return T
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return ik.load_machine("ur5")
+
+
+joints = st.lists(st.floats(-np.pi, np.pi), min_size=6, max_size=6).map(np.array)
+
+
+@settings(max_examples=40, deadline=None)
+@given(joints)
+def test_pinocchio_fk_of_the_urdf_is_the_dh_chain(q):
+    ur5 = ik.load_machine("ur5")
+    base_T_flange = ur5.base_T_work @ ur5.tool_pose(q)[0]
+    np.testing.assert_allclose(base_T_flange, dh_fk(q), atol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.floats(-0.6, 0.6), min_size=6, max_size=6).map(np.array))
+def test_fk_of_ik_is_the_pose(dq):
+    """Random reachable poses (FK of configurations around home), solved back to 1e-9 m, 1e-9 rad."""
+    ur5 = ik.load_machine("ur5")
+    T = ur5.tool_pose(ur5.home + dq)[0]
+    abc = rotary_words(T[:3, :3], ur5.spec.tool_orientation)
+    jp = ur5.solve(via_points(T[:3, 3], rotary=abc))
+    T2 = ur5.tool_pose(jp.q)[0]
+    assert np.linalg.norm(T2[:3, 3] - T[:3, 3]) < 1e-9
+    assert np.arccos(np.clip((np.trace(T2[:3, :3].T @ T[:3, :3]) - 1) / 2, -1, 1)) < 1e-9 or \
+        np.abs(T2[:3, :3] - T[:3, :3]).max() < 1e-9
+
+
+def test_jacobian_matches_finite_differences_at_an_offset_tcp():
+    m = ik.load_machine("ur5", tool=[0.01, -0.02, 0.15])
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        q = m.home + rng.uniform(-1, 1, 6)
+        J = m.jacobian(q)
+        h = 1e-6
+        for j in range(6):
+            e = np.zeros(6)
+            e[j] = h
+            Tp, Tm = m.tool_pose(q + e)[0], m.tool_pose(q - e)[0]
+            dv = (Tp[:3, 3] - Tm[:3, 3]) / (2 * h)
+            dR = (Tp[:3, :3] - Tm[:3, :3]) / (2 * h) @ m.tool_pose(q)[0][:3, :3].T
+            dw = np.array([dR[2, 1], dR[0, 2], dR[1, 0]])
+            np.testing.assert_allclose(J[:3, j], dv, atol=1e-8)
+            np.testing.assert_allclose(J[3:, j], dw, atol=1e-8)
+
+
+def test_the_sample_box_is_reached_away_from_singularities_and_limits(ur5):
+    """Every corner-to-corner line of X, Y in [0, 0.12], Z in [-0.01, 0.03] m, tool down."""
+    g = np.linspace(0.0, 0.12, 7)
+    for z in (-0.01, 0.01, 0.03):
+        for x in g:
+            pts = line_path([x, 0.0, z], [x, 0.12, z], 24)
+            t = np.tile([0.0, 1.0, 0.0], (len(pts), 1))
+            jp = ur5.solve(via_points(pts, tangent=t))
+            assert np.abs(ur5.tool_position(jp.q) - pts).max() < 1e-9
+            assert jp.sigma_min.min() > 0.15
+            margin = np.minimum(jp.q - ur5.limits.position[:, 0], ur5.limits.position[:, 1] - jp.q)
+            assert margin.min() > 1.0
+            # tool z along -Z of the work frame
+            np.testing.assert_allclose(ur5.tool_pose(jp.q)[:, :3, 2], np.tile([0, 0, -1.0], (len(pts), 1)), atol=1e-9)
+
+
+def test_joint_directions_are_the_inverse_jacobian_of_the_tangent(ur5):
+    pts = line_path([0.0, 0.02, 0.0], [0.1, 0.08, 0.0], 30)
+    t = np.tile((pts[-1] - pts[0]) / np.linalg.norm(pts[-1] - pts[0]), (len(pts), 1))
+    jp = ur5.solve(via_points(pts, tangent=t))
+    for q, dq, ti in zip(jp.q, jp.dq_ds, t):
+        np.testing.assert_allclose(ur5.jacobian(q) @ dq, np.concatenate([ti, np.zeros(3)]), atol=1e-9)
+    # and the directions agree with the finite differences of the solved path
+    ds = np.linalg.norm(pts[1] - pts[0])
+    np.testing.assert_allclose((jp.q[2:] - jp.q[:-2]) / (2 * ds), jp.dq_ds[1:-1], atol=1e-3)
+
+
+def test_a_pose_out_of_reach_names_its_line(ur5):
+    pts = line_path([0.0, 0.0, 0.0], [1.5, 0.0, 0.0], 30)
+    lines = np.arange(100, 131)
+    with pytest.raises(ik.IKError) as e:
+        ur5.solve(via_points(pts, line=lines))
+    first_bad = int(np.flatnonzero(lines == e.value.line)[0])
+    ur5.solve(via_points(pts[:first_bad], line=lines[:first_bad]))  # everything before it is reachable
+    reach = np.linalg.norm(((ur5.base_T_work[:3, :3] @ pts.T).T + ur5.base_T_work[:3, 3])[first_bad, :2])
+    assert 0.6 < reach < 0.425 + 0.39225 + 0.10915 + 0.09465
+    assert "reach" in str(e.value)
+
+
+def test_inverse_dynamics_holds_the_arm_against_gravity(ur5):
+    """Static torques equal pinocchio's generalized gravity; stretched horizontally the shoulder
+    carries the moment of every link's weight about its axis (sum m g x_com)."""
+    import pinocchio as pin
+
+    model, tcp = ur5.dynamics()
+    q = np.array([0.0, 0.0, 0.0, -np.pi / 2, 0.0, 0.0])
+    tau = ur5.inverse_dynamics(q, np.zeros(6), np.zeros(6))[0]
+    data = model.createData()
+    pin.computeAllTerms(model, data, q, np.zeros(6))
+    coms = [data.oMi[i].act(model.inertias[i].lever) for i in range(2, model.njoints)]
+    masses = [model.inertias[i].mass for i in range(2, model.njoints)]
+    # joint 2 turns about z_1 = -y of the base: holding torque = -(sum of c x m g) . (-y) = sum m g c_x
+    holding = sum(m * 9.81 * c[0] for m, c in zip(masses, coms))
+    assert tau[1] == pytest.approx(holding, rel=1e-9)
+    assert tau[0] == pytest.approx(0.0, abs=1e-9)  # the base axis is vertical
+    assert abs(tau[1]) > 50  # a real load: 8.4 kg at 0.2 m and more
