@@ -4,9 +4,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 import gcode
 from ik.jointpath import JointPath
 from planner.blend import blend_corners
+from planner.densify import chord_deviation, refine_steps
 from planner.lookahead import SpeedPlan
 from planner.plan import PlanOptions, plan
 from planner.trajectory import Trajectory
@@ -16,6 +19,8 @@ from planner.verify import Report, verify
 #: are not the tool's coordinates (joint-space interpolation leaves the line between via points).
 CHORD_TOL = 5e-6
 MAX_STEP = 2e-3
+#: Rounds of adaptive densification before the deviation is left to the report.
+MAX_DENSIFY = 4
 
 
 @dataclass(frozen=True)
@@ -43,15 +48,35 @@ def machine_torque(machine):
     return machine.inverse_dynamics
 
 
+def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step):
+    """Discretise, solve and plan; split segments whose tool path bows out of
+    tolerance (the segment's G64 P, else the machine's) and plan again."""
+    tol = np.where(np.isnan(toolpath.tolerance) | (toolpath.tolerance <= 0),
+                   machine.default_tolerance, toolpath.tolerance)
+    min_steps = None
+    for _ in range(MAX_DENSIFY + 1):
+        via = toolpath.discretize(options.chord_tol, max_step, min_steps)
+        jp = machine.solve(via)
+        planned = plan(jp, machine.limits, PlanOptions(method=options.method))
+        if machine.kinematics == "cartesian" and options.method == "ruckig":
+            break  # phase-synchronised straight joint lines are straight tool lines
+        dev = chord_deviation(planned.trajectory, planned.via_times, via.position, machine.tool_position)
+        rows = via.segment[1:]
+        over = dev > tol[rows] - options.chord_tol
+        if not over.any():
+            break
+        steps = np.bincount(rows, minlength=len(toolpath))
+        min_steps = refine_steps(steps, np.unique(rows[over]))
+    return via, jp, planned
+
+
 def compile_program(path, machine, options: CompileOptions = CompileOptions(), text: str | None = None) -> Compiled:
     """Run every stage on the program at ``path`` for ``machine``; errors carry file and line."""
     source = Path(path).read_text(errors="replace") if text is None else text
     program = gcode.parse(source, str(path), gcode.ParseOptions(dialect=options.dialect))
     max_step = None if machine.kinematics == "cartesian" else options.max_step
     toolpath = blend_corners(program.toolpath, machine.default_tolerance)
-    via = toolpath.discretize(options.chord_tol, max_step)
-    jp = machine.solve(via)
-    planned = plan(jp, machine.limits, PlanOptions(method=options.method))
+    via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step)
     report = verify(planned.trajectory, machine.limits, machine_torque(machine))
     return Compiled(program, via, jp, planned.trajectory, planned.speeds, report)
 

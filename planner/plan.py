@@ -16,10 +16,12 @@ VELOCITY_MARGIN = 1e-9
 
 @dataclass(frozen=True)
 class Plan:
-    """The timed trajectory and the path speeds at the via points that shaped it."""
+    """The timed trajectory, the path speeds at the via points that shaped it,
+    and the time each via point is reached (before any dwell there)."""
 
     trajectory: Trajectory
     speeds: SpeedPlan
+    via_times: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -74,6 +76,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
         lines.append(np.array([via.line[i]]))
         t += duration
 
+    arrival = np.zeros(m)
     if via.dwell[0] > 0:
         hold(0, via.dwell[0])
     for i in range(1, m):
@@ -92,9 +95,10 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
             breaks.append(t + cuts[1:])
             lines.append(np.full(c.shape[0], via.line[i]))
             t += cuts[-1]
+        arrival[i] = t
         if via.dwell[i] > 0:
             hold(i, via.dwell[i])
     if not coeffs:
         hold(0, 0.0)
     traj = Trajectory(np.concatenate(breaks), np.concatenate(coeffs), jp.joint_names, np.concatenate(lines))
-    return Plan(traj, speeds)
+    return Plan(traj, speeds, arrival)

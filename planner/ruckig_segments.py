@@ -29,7 +29,9 @@ class SegmentPlanner:
         self.inp.max_velocity = list(map(float, vmax))
         self.inp.max_acceleration = list(map(float, amax))
         self.inp.max_jerk = list(map(float, jmax))
-        self.inp.synchronization = ruckig.Synchronization.Time
+        # Phase synchronisation keeps a straight joint-space line where the boundary
+        # states allow it; ruckig falls back to time synchronisation where not.
+        self.inp.synchronization = ruckig.Synchronization.Phase
         self.vmax = np.asarray(vmax, float)
 
     def plan(self, q0, v0, q1, v1, min_duration: float = 0.0, vmax=None, a0=None, a1=None):
