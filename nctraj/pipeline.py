@@ -12,6 +12,7 @@ from planner.blend import blend_corners
 from planner.densify import chord_deviation, refine_steps
 from planner.lookahead import SpeedPlan
 from planner.plan import PlanOptions, plan
+from planner.topp import topp_bound
 from planner.trajectory import Trajectory
 from planner.verify import Report, verify
 
@@ -29,6 +30,7 @@ class CompileOptions:
     max_step: float = MAX_STEP
     dialect: str = "linuxcnc"
     method: str = "ruckig"
+    topp_bound: bool = True
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,7 @@ class Compiled:
     trajectory: Trajectory
     speeds: SpeedPlan
     report: Report
+    topp_bound: float | None  # s: the vel/acc time-optimal cycle along the same path
 
 
 def machine_torque(machine):
@@ -78,5 +81,6 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     toolpath = blend_corners(program.toolpath, machine.default_tolerance)
     via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step)
     report = verify(planned.trajectory, machine.limits, machine_torque(machine))
-    return Compiled(program, via, jp, planned.trajectory, planned.speeds, report)
+    bound = topp_bound(jp, machine.limits) if options.topp_bound else None
+    return Compiled(program, via, jp, planned.trajectory, planned.speeds, report, bound)
 
