@@ -12,6 +12,7 @@ COMMANDS = {
     "compile": "compile",
     "verify": "verify",
     "machines": "machines",
+    "parse": "parse",
 }
 
 

@@ -1,0 +1,148 @@
+"""G- and M-code tables (modal groups as in LinuxCNC) and the modal state of the machine.
+
+Codes are keyed by ten times their number (``G92.1`` -> 921) so decimal codes
+are exact integers.  A block may hold at most one code of each group; the
+state is copied before a block runs and committed only when the block is
+valid (grbl's gcode.c discipline), so a bad block leaves the state untouched.
+"""
+from __future__ import annotations
+
+import math
+
+from .errors import LineError
+
+# group names (LinuxCNC's group numbers in the comments)
+NONMODAL, MOTION, PLANE, DISTANCE, ARC_DISTANCE, FEED_MODE, UNITS = (
+    "non-modal (group 0)", "motion (group 1)", "plane (group 2)", "distance (group 3)",
+    "arc distance (group 4)", "feed rate mode (group 5)", "units (group 6)")
+CUTTER, TOOL_LENGTH, RETRACT, COORD, PATH, SPINDLE_MODE, LATHE = (
+    "cutter compensation (group 7)", "tool length offset (group 8)",
+    "canned cycle return (group 10)", "coordinate system (group 12)",
+    "path control (group 13)", "spindle speed mode (group 14)", "lathe diameter mode (group 15)")
+
+G_GROUPS: dict[int, str] = {}
+for _codes, _group in (
+    ((40, 100, 280, 281, 300, 301, 520, 530, 920, 921, 922, 923), NONMODAL),
+    ((0, 10, 20, 30, 50, 51, 52, 53, 330, 331, 382, 383, 384, 385, 730, 760, 800, 810,
+      820, 830, 840, 850, 860, 870, 880, 890), MOTION),
+    ((170, 180, 190, 171, 181, 191), PLANE),
+    ((900, 910), DISTANCE),
+    ((901, 911), ARC_DISTANCE),
+    ((930, 940, 950), FEED_MODE),
+    ((200, 210), UNITS),
+    ((400, 410, 420, 411, 421), CUTTER),
+    ((430, 431, 432, 490), TOOL_LENGTH),
+    ((980, 990), RETRACT),
+    ((540, 550, 560, 570, 580, 590, 591, 592, 593), COORD),
+    ((610, 611, 640), PATH),
+    ((960, 970), SPINDLE_MODE),
+    ((70, 80), LATHE),
+):
+    for _c in _codes:
+        G_GROUPS[_c] = _group
+
+#: Codes LinuxCNC has that this interpreter refuses, with the reason a machinist can act on.
+G_UNSUPPORTED = {
+    50: "G5 cubic splines are not supported",
+    51: "G5.1 quadratic splines are not supported",
+    52: "G5.2 NURBS blocks are not supported",
+    53: "G5.3 NURBS blocks are not supported",
+    70: "G7 lathe diameter mode is not supported (program radii, G8)",
+    171: "G17.1 (UV plane) is not supported", 181: "G18.1 (WU plane) is not supported",
+    191: "G19.1 (VW plane) is not supported",
+    330: "G33 spindle-synchronised motion is not supported",
+    331: "G33.1 rigid tapping is not supported",
+    382: "G38.x probing is not supported (it needs a live machine)",
+    383: "G38.x probing is not supported (it needs a live machine)",
+    384: "G38.x probing is not supported (it needs a live machine)",
+    385: "G38.x probing is not supported (it needs a live machine)",
+    410: "G41 cutter radius compensation is not supported: let the CAM offset the path",
+    420: "G42 cutter radius compensation is not supported: let the CAM offset the path",
+    411: "G41.1 dynamic cutter compensation is not supported: let the CAM offset the path",
+    421: "G42.1 dynamic cutter compensation is not supported: let the CAM offset the path",
+    432: "G43.2 additional tool length offsets are not supported",
+    760: "G76 lathe threading is not supported",
+    870: "G87 back boring is not supported",
+    960: "G96 constant surface speed is not supported",
+}
+
+CYCLES = frozenset((730, 810, 820, 830, 840, 850, 860, 880, 890))
+ARCS = frozenset((20, 30))
+AXIS_USING_NONMODAL = frozenset((100, 280, 300, 520, 920))
+
+M_GROUPS = {
+    0: "stopping (group 4)", 1: "stopping (group 4)", 2: "stopping (group 4)",
+    30: "stopping (group 4)", 60: "stopping (group 4)",
+    6: "tool change (group 6)", 61: "tool change (group 6)",
+    3: "spindle (group 7)", 4: "spindle (group 7)", 5: "spindle (group 7)",
+    7: "coolant (group 8)", 8: "coolant (group 8)", 9: "coolant (group 8)",
+    48: "override (group 9)", 49: "override (group 9)", 50: "override (group 9)",
+    51: "override (group 9)", 52: "override (group 9)", 53: "override (group 9)",
+    62: "I/O", 63: "I/O", 64: "I/O", 65: "I/O", 66: "I/O", 67: "I/O", 68: "I/O",
+}
+M_UNSUPPORTED = {
+    70: "M70-M73 modal state save/restore is not supported",
+    71: "M70-M73 modal state save/restore is not supported",
+    72: "M70-M73 modal state save/restore is not supported",
+    73: "M70-M73 modal state save/restore is not supported",
+    98: "M98/M99 (Fanuc subprograms) are not supported: use O-word sub/call",
+    99: "M98/M99 (Fanuc subprograms) are not supported: use O-word sub/call",
+}
+
+MM, INCH = 0.001, 0.0254
+
+#: plane code -> (first, second, normal) axis indices and the letters of the centre offsets
+PLANES = {170: ((0, 1, 2), ("i", "j"), "k"), 180: ((2, 0, 1), ("k", "i"), "j"),
+          190: ((1, 2, 0), ("j", "k"), "i")}
+
+
+def code_number(value: float, letter: str, col: int) -> int:
+    """A G/M number as ten times its value, checked to have at most one decimal."""
+    k = round(value * 10)
+    if abs(value * 10 - k) > 1e-6 or math.isnan(value):
+        raise LineError(f"{letter}{value:g} is not a valid {letter} code number", col)
+    return k
+
+
+def code_name(letter: str, code10: int) -> str:
+    return f"{letter}{code10 // 10}" + (f".{code10 % 10}" if code10 % 10 else "")
+
+
+class ModalState:
+    """Everything a block can change except positions and offsets; SI where it is a length."""
+
+    __slots__ = ("motion", "plane", "absolute", "arc_absolute", "feed_mode", "units",
+                 "coord", "tool_length", "path_code", "path_tol", "retract", "feed",
+                 "speed", "spindle", "mist", "flood", "tool", "selected_tool",
+                 "cycle_r", "cycle_z", "cycle_p", "cycle_q")
+
+    def __init__(self, motion: int, units: float):
+        self.motion = motion
+        self.plane = 170
+        self.absolute = True
+        self.arc_absolute = False
+        self.feed_mode = 940
+        self.units = units            # metres per program length unit
+        self.coord = 1                # 1..9 = G54..G59.3
+        self.tool_length = 490
+        self.path_code = 640
+        self.path_tol = math.nan
+        self.retract = 980
+        self.feed = 0.0               # F as programmed (units/min, 1/min in G93, units/rev in G95)
+        self.speed = 0.0
+        self.spindle = 5
+        self.mist = self.flood = False
+        self.tool = 0
+        self.selected_tool = 0
+        self.cycle_r = self.cycle_z = self.cycle_p = self.cycle_q = None
+
+    def copy(self) -> "ModalState":
+        new = ModalState.__new__(ModalState)
+        for k in ModalState.__slots__:
+            setattr(new, k, getattr(self, k))
+        return new
+
+    @property
+    def tolerance(self) -> float:
+        """Path tolerance for segments: 0 exact stop, nan machine default, else G64 P (m)."""
+        return 0.0 if self.path_code in (610, 611) else self.path_tol

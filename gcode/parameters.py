@@ -1,0 +1,75 @@
+"""Parameter store: numbered ``#1``, local named ``#<x>``, global named ``#<_x>``.
+
+LinuxCNC semantics: unset numbered parameters read 0; named parameters must be
+assigned before they are read; ``#1``-``#30`` and named locals belong to the
+current subroutine call (saved on call, restored on return); names starting
+with ``_`` are global.  Parameters 5161-5390 and 5400 mirror the machine state
+(G28/G30 positions, G92 and G54-G59.3 offsets, tool) and are read-only here:
+offsets change through G10/G92, so they cannot drift from what the motion uses.
+"""
+from __future__ import annotations
+
+from .errors import LineError
+
+NUMBERED_MAX = 5602
+LOCAL_NUMBERED = 30
+MIRRORED = range(5161, 5401)
+
+
+class Parameters:
+    def __init__(self) -> None:
+        self.numbered: dict[int, float] = {}
+        self.globals: dict[str, float] = {}
+        self.frames: list[dict[str, float]] = [{}]
+        self.saved: list[dict[int, float]] = []
+
+    # numbered -------------------------------------------------------------
+    @staticmethod
+    def index(value: float, col: int) -> int:
+        n = round(value)
+        if abs(value - n) > 1e-4:
+            raise LineError(f"parameter number {value:g} is not an integer", col)
+        if not 1 <= n <= NUMBERED_MAX:
+            raise LineError(f"parameter number {n} out of range 1-{NUMBERED_MAX}", col)
+        return n
+
+    def get(self, n: int) -> float:
+        return self.numbered.get(n, 0.0)
+
+    def set(self, n: int, value: float, col: int) -> None:
+        if n in MIRRORED:
+            raise LineError(f"parameter #{n} mirrors the machine state and is read-only "
+                            "(set offsets with G10 L2/L20 or G92)", col)
+        self.numbered[n] = value
+
+    def mirror(self, n: int, value: float) -> None:
+        """Record a machine-state value (offsets, stored positions) for programs to read."""
+        self.numbered[n] = value
+
+    # named ----------------------------------------------------------------
+    def _scope(self, name: str) -> dict[str, float]:
+        return self.globals if name.startswith("_") else self.frames[-1]
+
+    def get_named(self, name: str, col: int) -> float:
+        scope = self._scope(name)
+        if name not in scope:
+            raise LineError(f"named parameter #<{name}> is not defined", col)
+        return scope[name]
+
+    def exists(self, name: str) -> bool:
+        return name in self._scope(name)
+
+    def set_named(self, name: str, value: float) -> None:
+        self._scope(name)[name] = value
+
+    # subroutine frames ------------------------------------------------------
+    def push_call(self, args: list[float]) -> None:
+        """Enter a subroutine: #1-#30 saved, then set to the call's arguments."""
+        self.saved.append({i: self.numbered.get(i, 0.0) for i in range(1, LOCAL_NUMBERED + 1)})
+        for i in range(1, LOCAL_NUMBERED + 1):
+            self.numbered[i] = args[i - 1] if i <= len(args) else 0.0
+        self.frames.append({})
+
+    def pop_call(self) -> None:
+        self.numbered.update(self.saved.pop())
+        self.frames.pop()

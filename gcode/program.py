@@ -1,0 +1,85 @@
+"""Entry points: :func:`parse` text or :func:`parse_file` into a :class:`Program`."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+from .dialects import DIALECTS
+from .errors import GCodeError
+from .interpreter import Event, Interpreter
+from .toolpath import Toolpath
+
+
+@dataclass(frozen=True)
+class ParseOptions:
+    """How to read a program.
+
+    dialect: "linuxcnc" (default) | "grbl" | "marlin".
+    tool_table: tool number -> (length offset m, diameter m), used by G43 H.
+    units: "mm" or "inch" before the program's first G20/G21.
+    work_offsets: coordinate system 1..9 (G54..G59.3) -> initial origin
+    (x, y, z[, a, b, c]) in metres/radians, machine frame.
+    block_delete: skip lines starting with ``/`` (the block-delete switch on).
+    extra_mcodes: M numbers to accept as plain events (codes a machine remaps, e.g. M428).
+    max_blocks: executed-block budget (guards endless O-word loops).
+    fast: run plain G0/G1/G2/G3 lines through the vectorised path.
+    """
+
+    dialect: str = "linuxcnc"
+    tool_table: dict = field(default_factory=dict)
+    units: str = "mm"
+    work_offsets: dict = field(default_factory=dict)
+    block_delete: bool = True
+    extra_mcodes: frozenset = frozenset()
+    max_blocks: int = 50_000_000
+    fast: bool = False
+
+
+@dataclass(frozen=True)
+class Program:
+    """A parsed program: the toolpath (machine frame, SI) and what else it asked for."""
+
+    toolpath: Toolpath
+    filename: str
+    source_lines: list[str]
+    events: list[Event]
+    uses_rotary: bool
+
+    def quote(self, line: int) -> str:
+        """``line 12: G1 X10`` for reports (1-based line)."""
+        text = self.source_lines[line - 1].strip() if 1 <= line <= len(self.source_lines) else ""
+        return f"line {line}: {text}"
+
+
+def parse(text: str, filename: str = "<string>", options: ParseOptions | None = None) -> Program:
+    """Interpret a whole program.  Raises only :class:`GCodeError` on bad input."""
+    opt = options or ParseOptions()
+    if opt.dialect not in DIALECTS:
+        raise GCodeError(f"unknown dialect '{opt.dialect}' (choose {', '.join(DIALECTS)})", 0, 1, filename)
+    if not isinstance(text, str):
+        raise GCodeError("program text must be a string", 0, 1, filename)
+    lines = text.splitlines()
+    interp = Interpreter(lines, filename, opt, DIALECTS[opt.dialect])
+    fast = None
+    if opt.fast:
+        from .fastpath import FastPath
+        fast = FastPath(lines, interp)
+    try:
+        interp.run(fast)
+    except GCodeError:
+        raise
+    except RecursionError:
+        raise GCodeError("expression nested too deeply", 0, 1, filename) from None
+    return Program(toolpath=interp.buf.toolpath(), filename=filename, source_lines=lines,
+                   events=interp.events, uses_rotary=interp.uses_rotary)
+
+
+def parse_file(path, options: ParseOptions | None = None) -> Program:
+    """Read and interpret a file; errors name the path as given."""
+    name = os.fspath(path)
+    try:
+        with open(path, encoding="utf-8", errors="replace", newline=None) as fh:
+            text = fh.read()
+    except OSError as e:
+        raise GCodeError(f"cannot read the program: {e.strerror}", 0, 1, name) from None
+    return parse(text, name, options)
