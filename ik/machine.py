@@ -20,6 +20,7 @@ from ik.se3 import from_xyz_rpy, inverse, pose_error, transform
 #: kinematics name in a machine file -> module in ik/kinematics
 KINEMATICS = {
     "cartesian": "cartesian",
+    "ur": "ur",
     "urdf": "urdf",
 }
 #: FK(IK(x)) must match the via point this closely (m, rad), else the point is unreachable.

@@ -24,8 +24,8 @@ class Kinematics(ClosedForm):
         J[:, [0, 1, 2], [0, 1, 2]] = 1.0
         return J
 
-    def branches(self, T):
-        return T[:, None, :3, 3].copy()
+    def branch(self, T, b):
+        return T[:, :3, 3].copy()
 
     def branch_of(self, q):
         return np.zeros(len(q), dtype=int)

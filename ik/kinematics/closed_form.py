@@ -9,10 +9,14 @@ from ik.kinematics.base import Kinematics
 
 
 class ClosedForm(Kinematics):
-    """A Kinematics whose IK is ``branches``: (k, B, n) solutions, nan where a branch has none."""
+    """A Kinematics whose IK is ``branch(T, b)``: (k, n) solutions on branch b, nan where it has none."""
+
+    def branch(self, T: np.ndarray, b: int) -> np.ndarray:
+        raise NotImplementedError
 
     def branches(self, T: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        """(k, B, n) solutions on every branch."""
+        return np.stack([self.branch(T, b) for b in range(len(self.branch_names))], axis=1)
 
     def branch_of(self, q: np.ndarray) -> np.ndarray:
         """(k,) index of the branch each configuration q (k, n) lies on."""
@@ -29,12 +33,11 @@ class ClosedForm(Kinematics):
 
     def solve(self, T, seed, config):
         b = self.branch_index(seed, config)
-        cands = self.branches(T)
-        q = cands[:, b]
+        q = self.branch(T, b)
         missing = np.isnan(q).any(axis=1)
         if missing.any():
             i = int(np.argmax(missing))
-            raise PointError(i, self._unreachable(cands[i], b, T[i]))
+            raise PointError(i, self._unreachable(self.branches(T[i:i + 1])[0], b, T[i]))
         return unwrap(q, self.revolute, seed)
 
     def _unreachable(self, cand_i: np.ndarray, b: int, T_i: np.ndarray) -> str:

@@ -97,7 +97,15 @@ def test_joint_directions_are_the_inverse_jacobian_of_the_tangent(ur5):
     np.testing.assert_allclose((jp.q[2:] - jp.q[:-2]) / (2 * ds), jp.dq_ds[1:-1], atol=1e-3)
 
 
-def test_a_pose_out_of_reach_names_its_line(ur5):
+def test_a_point_out_of_reach_names_its_line(ur5):
+    pts = np.array([[0.0, 0.0, 0.0], [0.05, 0.05, 0.0], [0.9, 0.05, 0.0], [0.05, 0.05, 0.0]])
+    with pytest.raises(ik.IKError) as e:
+        ur5.solve(via_points(pts, line=[7, 8, 9, 10]))
+    assert e.value.line == 9 and "out of reach" in str(e.value)
+
+
+def test_a_line_beyond_the_home_branch_needs_a_branch_flip(ur5):
+    """Stretching away from the base: the home branch ends before the other shoulder branch does."""
     pts = line_path([0.0, 0.0, 0.0], [1.5, 0.0, 0.0], 30)
     lines = np.arange(100, 131)
     with pytest.raises(ik.IKError) as e:
@@ -106,7 +114,7 @@ def test_a_pose_out_of_reach_names_its_line(ur5):
     ur5.solve(via_points(pts[:first_bad], line=lines[:first_bad]))  # everything before it is reachable
     reach = np.linalg.norm(((ur5.base_T_work[:3, :3] @ pts.T).T + ur5.base_T_work[:3, 3])[first_bad, :2])
     assert 0.6 < reach < 0.425 + 0.39225 + 0.10915 + 0.09465
-    assert "reach" in str(e.value)
+    assert "needs a branch flip to shoulder+" in str(e.value)
 
 
 def test_inverse_dynamics_holds_the_arm_against_gravity(ur5):

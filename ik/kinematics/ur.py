@@ -1,0 +1,97 @@
+"""UR-family 6R arms (UR3/5/10/16, any d1 a2 a3 d4 d5 d6 with UR's twists): closed-form IK, all eight branches.
+
+Derivation in DH frames (the same steps as Hawkins, "Analytic inverse kinematics for the
+Universal Robots UR-5/UR-10 arms", 2013, written for these frames):
+  wrist point p5 = p6 - d6 z6; the joint-2/3/4 axes are z1 = (sin q1, -cos q1, 0), and p5, p6
+  sit d4 (and d4 + d6 cos q5) along z1:    q1 = atan2(p5y, p5x) + asin(d4/r) or + pi - asin(d4/r)
+                                           q5 = +-acos((p6 . z1 - d4) / d6)
+  R16 = R01^T R06 = Rz(phi) Ry(-q5) Rz(q6): q6 from its third row, phi = q2 + q3 + q4 from its
+  third column; o4 in frame 1 is planar, giving q3 = +-acos(...) and q2, q4 of a planar 2R arm.
+Branch b = 4 shoulder + 2 wrist + elbow; names say which sign each choice takes.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ik.errors import MachineError
+from ik.kinematics.closed_form import ClosedForm
+from ik.kinematics.dh import dh_frames, revolute_jacobian
+from ik.se3 import inverse, rot, transform
+
+GEOMETRY = ("d1", "a2", "a3", "d4", "d5", "d6")
+BRANCHES = tuple(f"shoulder{s}/wrist{w}/elbow{e}" for s in "+-" for w in "+-" for e in "+-")
+_SINGULAR = 1e-12
+
+
+class Kinematics(ClosedForm):
+    branch_names = BRANCHES
+
+    def __init__(self, spec, limits, frame=None):
+        super().__init__(spec, limits, frame)
+        missing = [g for g in GEOMETRY if g not in spec.geometry]
+        if missing or self.n != 6:
+            raise MachineError(spec.file, f"ur kinematics needs 6 joints and [geometry] {', '.join(GEOMETRY)} "
+                                          f"(missing: {', '.join(missing) or 'none'})")
+        g = spec.geometry
+        self.d1, self.a2, self.a3, self.d4, self.d5, self.d6 = (g[k] for k in GEOMETRY)
+        self.d = np.array([self.d1, 0, 0, self.d4, self.d5, self.d6])
+        self.a = np.array([0, self.a2, self.a3, 0, 0, 0])
+        self.alpha = np.array([np.pi / 2, 0, 0, np.pi / 2, -np.pi / 2, 0])
+        # the DH base in the URDF base frame (ur_description's base_link is turned by yaw pi)
+        self.base_T_dh = transform(rot(2, g.get("base_yaw", 0.0))[0])
+        self.dh_T_base = inverse(self.base_T_dh)
+        self.revolute = np.ones(6, dtype=bool)
+
+    def fk(self, q):
+        return self.base_T_dh @ dh_frames(q, self.d, self.a, self.alpha)[:, -1]
+
+    def jacobian(self, q):
+        J = revolute_jacobian(dh_frames(q, self.d, self.a, self.alpha))
+        R = self.base_T_dh[:3, :3]
+        return np.concatenate([R @ J[:, :3], R @ J[:, 3:]], axis=1)
+
+    def branch(self, T: np.ndarray, b: int) -> np.ndarray:
+        """(k, 6) solutions on branch b, nan where the pose has none on it."""
+        shoulder, wrist, elbow = (b >> 2) & 1, (b >> 1) & 1, b & 1
+        T = self.dh_T_base @ T
+        R, p6 = T[:, :3, :3], T[:, :3, 3]
+        z6 = R[:, :, 2]
+        p5 = p6 - self.d6 * z6
+        r = np.hypot(p5[:, 0], p5[:, 1])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            asn = np.arcsin(self.d4 / r)
+            q1 = np.arctan2(p5[:, 1], p5[:, 0]) + (np.pi - asn if shoulder else asn)
+            s1, c1 = np.sin(q1), np.cos(q1)
+            c5 = (p6[:, 0] * s1 - p6[:, 1] * c1 - self.d4) / self.d6
+            q5 = np.arccos(np.clip(c5, -1.0, 1.0)) * (-1.0 if wrist else 1.0)
+            q5 = np.where(np.abs(c5) > 1.0 + 1e-12, np.nan, q5)
+            s5 = np.sin(q5)
+            # R16 = R01^T R06 with R01 = Rz(q1) Rx(pi/2)
+            R01 = rot(2, q1) @ rot(0, np.pi / 2)
+            R16 = np.swapaxes(R01, 1, 2) @ R
+            regular = np.abs(s5) > _SINGULAR
+            s5r = np.where(regular, s5, 1.0)
+            q6 = np.where(regular, np.arctan2(-R16[:, 2, 1] / s5r, R16[:, 2, 0] / s5r), 0.0)
+            phi = np.where(regular, np.arctan2(-R16[:, 1, 2] / s5r, -R16[:, 0, 2] / s5r),
+                           np.arctan2(R16[:, 1, 0] * np.cos(q5), R16[:, 0, 0] * np.cos(q5)))
+            # o4 in frame 1: back from p6 along z6 (d6) and z4 = (sin phi, -cos phi, 0) (d5)
+            p14 = np.einsum("kji,kj->ki", R01, p6 - np.array([0.0, 0.0, self.d1])) - self.d6 * R16[:, :, 2]
+            x = p14[:, 0] - self.d5 * np.sin(phi)
+            y = p14[:, 1] + self.d5 * np.cos(phi)
+            c3 = (x * x + y * y - self.a2 ** 2 - self.a3 ** 2) / (2.0 * self.a2 * self.a3)
+            q3 = np.arccos(np.clip(c3, -1.0, 1.0)) * (-1.0 if elbow else 1.0)
+            q3 = np.where(np.abs(c3) > 1.0 + 1e-12, np.nan, q3)
+            q2 = np.arctan2(y, x) - np.arctan2(self.a3 * np.sin(q3), self.a2 + self.a3 * np.cos(q3))
+            q4 = phi - q2 - q3
+        q = np.stack([q1, q2, q3, q4, q5, q6], axis=1)
+        return (q + np.pi) % (2 * np.pi) - np.pi
+
+    def branch_of(self, q):
+        q = np.atleast_2d(q)
+        F = dh_frames(q, self.d, self.a, self.alpha)
+        p5 = F[:, 5, :3, 3]
+        psi = np.arctan2(p5[:, 1], p5[:, 0])
+        shoulder = (np.cos(q[:, 0] - psi) < 0).astype(int)
+        wrist = (np.sin(q[:, 4]) < 0).astype(int)
+        elbow = (np.sin(q[:, 2]) < 0).astype(int)
+        return 4 * shoulder + 2 * wrist + elbow
