@@ -9,7 +9,7 @@ from __future__ import annotations
 from servo.adaptive import AdaptiveComputedTorque
 from servo.gains import DEFAULT_BANDWIDTH, from_bandwidth
 from servo.joint import PD, AugmentedPD, ComputedTorque, PDGravity, joint_inertia_diagonal
-from servo.workspace import AugmentedWorkspacePD, WorkspacePD, task_inertia_diagonal
+from servo.workspace import AugmentedWorkspacePD, WorkspacePD, task_inertia
 
 CONTROLLERS = {
     "pd": PD,
@@ -28,7 +28,7 @@ def make_controller(name: str, model, tool_frame: int, q0, *, kp=None, kv=None,
 
     Missing gains come from ``bandwidth`` (rad/s), scaled by the inertia the law
     drives at ``q0`` (servo.gains).  ``rows``: task rows of the workspace laws;
-    ``gamma``: adaptation gain of ``adaptive``.
+    ``gamma``: adaptation gain of ``adaptive`` (kg per unit of the update).
     """
     if name not in CONTROLLERS:
         raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)}")
@@ -38,7 +38,7 @@ def make_controller(name: str, model, tool_frame: int, q0, *, kp=None, kv=None,
         if cls.gain_units == "acceleration":
             scale = None
         elif workspace:
-            scale = task_inertia_diagonal(model, tool_frame, q0, rows)
+            scale = task_inertia(model, tool_frame, q0, rows)
         else:
             scale = joint_inertia_diagonal(model, q0)
         dkp, dkv = from_bandwidth(bandwidth, scale, model.nv)

@@ -1,16 +1,19 @@
-"""Adaptive computed torque (Prop. 5): computed torque on estimated inertia parameters π̂,
-updated by the regressor so that a payload the model lacks is learned on line.
+"""Adaptive computed torque (Prop. 5): computed torque on estimated inertia parameters,
+updated through the regressor so that a payload the model lacks is learned on line.
 
     τ = M̂(θ)(θ̈_d + K_v ė + K_p e) + Ĉ(θ,θ̇)θ̇ + N̂(θ)        (= Yπ̂ + M̂(ë + K_v ė + K_p e))
     dπ̂/dt = Γ⁻¹ Yᵀ(θ,θ̇,θ̈) M̂⁻¹(θ) Bᵀ P [e; ė]
 
 Y is pinocchio's joint torque regressor (τ = Yπ, 10 parameters per body:
-m, m·c, the inertia about the joint origin).  The estimated parameters are the
-10 of the body carrying the tool (where a payload lands); the other bodies keep
-their nominal values.  P solves the Lyapunov equation PA + AᵀP = -2I for
-A = [[0, I], [-K_p, -K_v]]; with diagonal gains it decouples per joint and
-BᵀP[e; ė] = e/k_p + (1 + 1/k_p) ė / k_v.  θ̈ in Y is the backward difference of
-the measured θ̇, so each update uses the previous period's state and error.
+m, m·c, the inertia about the joint origin).  The uncertainty is the payload:
+a point mass m̂ at the tool, so π = π₀ + φ m̂ with φ the parameters of 1 kg
+there, and the law of the notes runs on the one-column regressor Yφ.  (Adapting
+all 10 parameters of the tool body, Φ = I, drives the UR5's light wrist body
+to non-physical inertias and M̂ indefinite within a second: the estimate must
+stay in a physical family.)  P solves PA + AᵀP = -2I for A = [[0, I], [-K_p, -K_v]]; with diagonal gains it
+decouples per joint and BᵀP[e; ė] = e/k_p + (1 + 1/k_p) ė/k_v.  θ̈ in Y is the
+backward difference of the measured θ̇, so each update uses the previous
+period's state and error.
 """
 from __future__ import annotations
 
@@ -18,7 +21,7 @@ import numpy as np
 
 from servo.gains import diagonal
 
-PARAMETER_NAMES = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
+DEFAULT_GAMMA = 1000.0  # kg per unit of ∫ Yᵀ M̂⁻¹ BᵀPx dt; the UR5 learns 2 kg in ~0.5 s
 
 
 def lyapunov_rows(kp: np.ndarray, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -26,12 +29,21 @@ def lyapunov_rows(kp: np.ndarray, kv: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return 1.0 / kp, (1.0 + 1.0 / kp) / kv
 
 
+def point_mass_parameters(model, tool_frame: int, mass: float = 1.0) -> np.ndarray:
+    """Dynamic parameters (in the parent joint's frame) of ``mass`` kg at the tool frame origin."""
+    import pinocchio as pin
+
+    lever = np.array(model.frames[tool_frame].placement.translation, dtype=float)
+    return np.array(pin.Inertia(mass, lever, np.zeros((3, 3))).toDynamicParameters())
+
+
 class AdaptiveComputedTorque:
-    """Prop. 5 with the tool body's parameters adapted; ``gamma`` is Γ⁻¹ (scalar or (10,))."""
+    """Prop. 5 with the payload mass at the tool as the unknown; ``gamma`` is Γ⁻¹."""
 
     gain_units = "acceleration"
+    estimate_names = ("payload_mass",)
 
-    def __init__(self, model, tool_frame: int, kp, kv, gamma=1.0):
+    def __init__(self, model, tool_frame: int, kp, kv, gamma=DEFAULT_GAMMA):
         import pinocchio as pin
 
         self.model = pin.Model(model)  # own copy: its tool-body inertia is the estimate
@@ -39,21 +51,18 @@ class AdaptiveComputedTorque:
         n = self.model.nv
         self.kp = diagonal(kp, n, "K_p")
         self.kv = diagonal(kv, n, "K_v")
-        self.gamma = diagonal(gamma, len(PARAMETER_NAMES), "adaptation gain")
         self.body = self.model.frames[tool_frame].parentJoint
         self.columns = slice(10 * (self.body - 1), 10 * self.body)
+        self.nominal = np.array(self.model.inertias[self.body].toDynamicParameters())
+        self.unit_payload = point_mass_parameters(self.model, tool_frame)
+        self.gamma = float(diagonal(gamma, 1, "adaptation gain")[0])
         self.p21, self.p22 = lyapunov_rows(self.kp, self.kv)
-        self.estimates = np.array(self.model.inertias[self.body].toDynamicParameters())
+        self.estimates = np.zeros(1)
         self._previous = None  # (t, q, θ̇, M̂⁻¹BᵀPx) of the last period
 
-    @property
-    def estimate_names(self) -> tuple[str, ...]:
-        joint = self.model.names[self.body]
-        return tuple(f"{joint}.{p}" for p in PARAMETER_NAMES)
-
     def true_parameters(self, plant_model) -> np.ndarray:
-        """The plant's values of the estimated parameters (for reports and tests)."""
-        return np.array(plant_model.inertias[self.body].toDynamicParameters())
+        """The plant's payload: its tool body's mass minus the nominal one (for reports and tests)."""
+        return np.array([plant_model.inertias[self.body].mass - self.nominal[0]])
 
     def _adapt(self, t, qd):
         import pinocchio as pin
@@ -62,9 +71,10 @@ class AdaptiveComputedTorque:
         if t <= t0:
             return
         qdd = (qd - qd0) / (t - t0)
-        Y = pin.computeJointTorqueRegressor(self.model, self.data, q0, qd0, qdd)[:, self.columns]
-        self.estimates = self.estimates + (t - t0) * self.gamma * (Y.T @ s0)
-        self.model.inertias[self.body] = pin.Inertia.FromDynamicParameters(self.estimates)
+        Y = pin.computeJointTorqueRegressor(self.model, self.data, q0, qd0, qdd)[:, self.columns] @ self.unit_payload
+        self.estimates = self.estimates + (t - t0) * self.gamma * (Y @ s0)
+        self.model.inertias[self.body] = pin.Inertia.FromDynamicParameters(
+            self.nominal + self.unit_payload * self.estimates[0])
 
     def torque(self, t, q, qd, ref):
         import pinocchio as pin

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from servo.gains import diagonal
+from servo.gains import matrix
 
 
 class ToolTask:
@@ -62,14 +62,17 @@ class ToolTask:
 
 
 class WorkspacePD:
-    """τ = Jᵀ(K_v ė_x + K_p e_x): regulates the tool pose to x_d (no gravity term)."""
+    """τ = Jᵀ(K_v ė_x + K_p e_x): regulates the tool pose to x_d (no gravity term).
+
+    K_p, K_v: scalars, one value per task row, or symmetric positive definite matrices.
+    """
 
     gain_units = "force"
 
     def __init__(self, model, tool_frame: int, kp, kv, rows=None):
         self.task = ToolTask(model, tool_frame, rows)
-        self.kp = diagonal(kp, model.nv, "K_p")
-        self.kv = diagonal(kv, model.nv, "K_v")
+        self.kp = matrix(kp, model.nv, "K_p")
+        self.kv = matrix(kv, model.nv, "K_v")
 
     def torque(self, t, q, qd, ref):
         qr, vr, _ = ref
@@ -77,7 +80,7 @@ class WorkspacePD:
         xd_dot = Jd @ vr
         pose_d = pose_d.copy()
         J, pose = self.task.jacobian(q)
-        F = self.kv * (xd_dot - J @ qd) + self.kp * self.task.error(pose_d, pose)
+        F = self.kv @ (xd_dot - J @ qd) + self.kp @ self.task.error(pose_d, pose)
         return J.T @ F
 
 
@@ -97,17 +100,18 @@ class AugmentedWorkspacePD(WorkspacePD):
         m, d = self.task.model, self.task.data
         w = np.linalg.solve(J, x_dot_d)
         a = np.linalg.solve(J, x_ddot_d - J_dot @ w)
-        F = self.kv * (x_dot_d - J @ qd) + self.kp * self.task.error(pose_d, pose)
+        F = self.kv @ (x_dot_d - J @ qd) + self.kp @ self.task.error(pose_d, pose)
         return (pin.crba(m, d, q) @ a + pin.computeCoriolisMatrix(m, d, q, qd) @ w
                 + pin.computeGeneralizedGravity(m, d, q) + J.T @ F)
 
 
-def task_inertia_diagonal(model, tool_frame: int, q0, rows=None) -> np.ndarray:
-    """diag M̃(θ₀) = diag(J⁻ᵀ M J⁻¹): the inertia each task coordinate drives (default gains)."""
+def task_inertia(model, tool_frame: int, q0, rows=None) -> np.ndarray:
+    """M̃(θ₀) = J⁻ᵀ M J⁻¹: the inertia the task coordinates drive (default gains)."""
     import pinocchio as pin
 
     task = ToolTask(model, tool_frame, rows)
     J, _ = task.jacobian(np.asarray(q0, float))
     Jinv = np.linalg.inv(J)
     M = pin.crba(model, model.createData(), np.asarray(q0, float))
-    return np.diag(Jinv.T @ M @ Jinv).copy()
+    Mt = Jinv.T @ M @ Jinv
+    return 0.5 * (Mt + Mt.T)

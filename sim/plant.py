@@ -4,7 +4,9 @@ The plant is the *true* machine: its model may carry a payload at the tool the
 controller does not know about, its joints feel viscous and Coulomb friction
 τ_f = F_v θ̇ + F_c sign(θ̇), and its drives saturate at the machine's torque
 limits.  Forward dynamics is pinocchio's ABA; energy uses pinocchio's kinetic
-and potential energy of the same model.
+and potential energy of the same model.  Coulomb friction is F_c sign(θ̇)
+without stiction: a joint it stops chatters about zero velocity by about
+h F_c / I per step of h seconds.
 """
 from __future__ import annotations
 
@@ -81,6 +83,14 @@ class Plant:
     def friction(self, qd: np.ndarray) -> np.ndarray:
         """Friction torque τ_f opposing the motion."""
         return self.viscous * qd + self.coulomb * np.sign(qd)
+
+    def encoder_resolution(self, counts: int) -> np.ndarray:
+        """One count of an encoder with ``counts`` per revolution (revolute) or per metre (prismatic)."""
+        if counts <= 0:
+            raise ValueError("encoder counts must be positive")
+        revolute = [self.model.joints[j].shortname().startswith("JointModelR")
+                    for j in range(1, self.model.njoints)]
+        return np.where(revolute, 2 * np.pi, 1.0) / counts
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Total mechanical energy ½θ̇ᵀMθ̇ + V(θ) at each row of (k, n) states (J)."""

@@ -61,6 +61,6 @@ class Kit:
     q1_6 = q0_6 + np.array([0.8, -0.6, 0.7, 0.5, -0.5, 0.6])
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def kit():
     return Kit
