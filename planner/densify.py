@@ -25,8 +25,8 @@ def chord_deviation(traj: Trajectory, via_times: np.ndarray, positions: np.ndarr
     tip = tool_position(traj.evaluate(t)).reshape(t0.size, PROBES.size, 3)
     a, b = positions[:-1, None, :], positions[1:, None, :]
     ab = b - a
-    denom = np.einsum("ijk,ijk->ij", ab, ab)
-    u = np.clip(np.divide(np.einsum("ijk,ijk->ij", tip - a, ab), denom, out=np.zeros(denom.shape),
+    denom = np.broadcast_to((ab * ab).sum(axis=2), tip.shape[:2])
+    u = np.clip(np.divide(((tip - a) * ab).sum(axis=2), denom, out=np.zeros(tip.shape[:2]),
                           where=denom > 0), 0.0, 1.0)
     return np.linalg.norm(tip - (a + u[..., None] * ab), axis=2).max(axis=1)
 

@@ -12,6 +12,8 @@ import numpy as np
 
 #: Phases shorter than this (s) are merged into their neighbours.
 MIN_PIECE = 1e-12
+#: Scale factors on the acceleration and jerk bounds tried in turn when ruckig fails.
+RETRY_SHRINK = (1.0, 1.0 - 1e-7, 1.0 - 1e-4)
 
 
 class SegmentPlanner:
@@ -27,8 +29,8 @@ class SegmentPlanner:
         self.inp = ruckig.InputParameter(n)
         self.out = ruckig.Trajectory(n)
         self.inp.max_velocity = list(map(float, vmax))
-        self.inp.max_acceleration = list(map(float, amax))
-        self.inp.max_jerk = list(map(float, jmax))
+        self.amax = np.asarray(amax, float)
+        self.jmax = np.asarray(jmax, float)
         # Phase synchronisation keeps a straight joint-space line where the boundary
         # states allow it; ruckig falls back to time synchronisation where not.
         self.inp.synchronization = ruckig.Synchronization.Phase
@@ -48,10 +50,19 @@ class SegmentPlanner:
         inp.target_velocity = list(map(float, v1))
         inp.target_acceleration = [0.0] * self.n if a1 is None else list(map(float, a1))
         inp.minimum_duration = float(min_duration) if min_duration > 0 else None
-        result = self.otg.calculate(inp, self.out)
-        if result not in (self._ruckig.Result.Working, self._ruckig.Result.Finished):
-            raise ValueError(f"ruckig could not plan the segment ({result.name})")
-        return _pieces(self.out)
+        for shrink in RETRY_SHRINK:
+            # ruckig 0.19 fails on boundary cases (e.g. a_max reached at a single
+            # instant); bounds a hair tighter are still safe and avoid them.
+            inp.max_acceleration = list(map(float, self.amax * shrink))
+            inp.max_jerk = list(map(float, self.jmax * shrink))
+            try:
+                result = self.otg.calculate(inp, self.out)
+            except self._ruckig.RuckigError as err:
+                result, error = None, err
+            if result in (self._ruckig.Result.Working, self._ruckig.Result.Finished):
+                return _pieces(self.out)
+        reason = result.name if result is not None else str(error).strip().splitlines()[0]
+        raise ValueError(f"ruckig could not plan the segment ({reason})")
 
 
 def _pieces(traj) -> tuple[np.ndarray, np.ndarray]:
