@@ -159,25 +159,26 @@ def simulate(plant: Plant, controller, trajectory: Trajectory, rate: float, *,
     q_seen_prev = None
     diverged_at = None
 
-    for k, (tk, ref) in enumerate(zip(t.tolist(), zip(q_ref, qd_ref, qdd_ref))):
-        out_q[k] = q
-        out_qd[k] = qd
-        if res is None:
-            tau = torque(tk, q, qd, ref)
-        else:
-            q_seen = np.round(q / res) * res
-            qd_seen = qd if q_seen_prev is None else (q_seen - q_seen_prev) * rate
-            q_seen_prev = q_seen
-            tau = torque(tk, q_seen, qd_seen, ref)
-        out_tau[k] = tau
-        if records:
-            out_est[k] = controller.estimates
-        if clip:
-            tau = np.minimum(np.maximum(tau, lo), hi)
-        q, qd = step(q, qd, tau)
-        if k % DIVERGENCE_CHECK == 0 and not np.all(np.isfinite(qd)):
-            diverged_at, steps = tk, k + 1
-            break
+    with np.errstate(over="ignore", invalid="ignore"):  # divergence is reported, not warned
+        for k, (tk, ref) in enumerate(zip(t.tolist(), zip(q_ref, qd_ref, qdd_ref))):
+            out_q[k] = q
+            out_qd[k] = qd
+            if res is None:
+                tau = torque(tk, q, qd, ref)
+            else:
+                q_seen = np.round(q / res) * res
+                qd_seen = qd if q_seen_prev is None else (q_seen - q_seen_prev) * rate
+                q_seen_prev = q_seen
+                tau = torque(tk, q_seen, qd_seen, ref)
+            out_tau[k] = tau
+            if records:
+                out_est[k] = controller.estimates
+            if clip:
+                tau = np.minimum(np.maximum(tau, lo), hi)
+            q, qd = step(q, qd, tau)
+            if k % DIVERGENCE_CHECK == 0 and not np.all(np.isfinite(qd)):
+                diverged_at, steps = tk, k + 1
+                break
 
     t, q_ref, qd_ref, qdd_ref = t[:steps], q_ref[:steps], qd_ref[:steps], qdd_ref[:steps]
     out_q, out_qd, out_tau = out_q[:steps], out_qd[:steps], out_tau[:steps]

@@ -153,9 +153,9 @@ def test_reference_holds_the_end_and_a_diverging_loop_stops():
     assert np.allclose(r.q_ref[-1], 2.0) and np.all(r.qd_ref[r.t > 1.0] == 0.0)
     assert r.diverged_at is None
 
-    class Explode(Zero):
+    class NegativeDamping(Zero):
         def torque(self, t, q, qd, ref):
-            return np.array([1e300 if t > 0.5 else 0.0])
+            return 500.0 * (qd + 1.0)          # θ̇ grows like e^(1000 t) until it overflows
 
-    r = simulate(plant, Explode(), traj, 100.0, duration=2.0)
-    assert r.diverged_at is not None and 0.5 < r.diverged_at < 2.0 and r.t[-1] == r.diverged_at
+    r = simulate(plant, NegativeDamping(), traj, 1000.0, duration=2.0, integrator="rk4")
+    assert r.diverged_at is not None and 0.5 < r.diverged_at < 1.5 and r.t[-1] == r.diverged_at
