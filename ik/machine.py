@@ -20,6 +20,7 @@ from ik.se3 import from_xyz_rpy, inverse, pose_error, transform
 #: kinematics name in a machine file -> module in ik/kinematics
 KINEMATICS = {
     "cartesian": "cartesian",
+    "table-table-5axis": "trunnion",
     "ur": "ur",
     "urdf": "urdf",
 }
@@ -131,13 +132,14 @@ class Machine:
             self._check_rotary_words(via)
             T_work = self.targets(via)
             T_flange = self.spec.base_T_work @ T_work @ self._tool_T_flange
-            q = self.kin.solve(T_flange, self.home, self.spec.config) if k else np.zeros((0, self.kin.n))
+            q = self.kin.solve(T_flange, self.home, self.spec.config, via.rotary) if k else np.zeros((0, self.kin.n))
             self._check_reached(q, T_work)
             check_limits(q, self.limits, self.joint_names, self.kin.revolute)
             J = self._jacobians(q)[:, list(self.kin.task_rows)] if k else np.zeros((0, len(self.kin.task_rows), self.kin.n))
             V = np.concatenate([via.tangent, self.kin.angular_rate(via.rotary, via.rotary_rate)], axis=1)
             dq_ds, sigma = joint_rates(J, V[:, list(self.kin.task_rows)]) if k else (np.zeros((0, self.kin.n)), np.zeros(0))
-            check_jumps(q, self._predicted_steps(J, T_work), self.joint_names)
+            if not self.kin.never_singular:  # a unique, everywhere-regular IK cannot flip
+                check_jumps(q, self._predicted_steps(J, T_work), self.joint_names)
         except PointError as e:
             raise IKError(int(via.line[e.index]), f"{self.name}: {e.message}") from None
         if self.kin.never_singular:
@@ -213,6 +215,8 @@ class Machine:
         if self.urdf is not None:
             out["urdf"] = str(Path(self.urdf).resolve())
             out["tool_frame"] = self.tool_frame
+            if self.spec.part_frame is not None:
+                out["part_frame"] = self.spec.part_frame
         return out
 
 

@@ -6,6 +6,7 @@ Format (lengths m, angles rad, SI limits)::
     kinematics = "ur"            # a module of ik/kinematics
     urdf = "ur5.urdf"            # relative to this file; optional for closed forms
     tool_frame = "tool0"         # the URDF frame the kinematics solve for
+    part_frame = "table"         # optional: the URDF frame poses are relative to (rotary tables)
     servo_rate = 500.0           # Hz
     default_tolerance = 1e-5     # m, path tolerance where G64 P is not given
     home = [0.0, -1.2, ...]      # reference configuration: fixes the IK branch
@@ -34,7 +35,7 @@ except ModuleNotFoundError:  # python < 3.11
 
 TOOL_ROTATIONS = ("fixed", "free")
 _TOP_KEYS = {"name", "kinematics", "description", "urdf", "tool_frame", "servo_rate",
-             "default_tolerance", "home", "config", "tool_rotation", "tool_orientation",
+             "default_tolerance", "home", "part_frame", "config", "tool_rotation", "tool_orientation",
              "max_tool_rotation_rate", "work", "tool", "geometry", "joint"}
 _JOINT_KEYS = {"name", "position", "velocity", "acceleration", "jerk", "torque"}
 
@@ -49,6 +50,7 @@ class MachineSpec:
     description: str
     urdf: Path | None
     tool_frame: str | None
+    part_frame: str | None
     base_T_work: np.ndarray
     flange_T_tool: np.ndarray
     tool_orientation: np.ndarray  # (3, 3) the tool's neutral orientation in the work frame
@@ -106,6 +108,7 @@ def read_machine_file(path: Path) -> MachineSpec:
         description=str(data.get("description", "")),
         urdf=urdf_path,
         tool_frame=None if tool_frame is None else str(tool_frame),
+        part_frame=None if data.get("part_frame") is None else str(data["part_frame"]),
         base_T_work=from_xyz_rpy(get.vector(work, "origin", 3, "work.origin"), get.vector(work, "rpy", 3, "work.rpy")),
         flange_T_tool=from_xyz_rpy(get.vector(tool, "offset", 3, "tool.offset"), get.vector(tool, "rpy", 3, "tool.rpy")),
         tool_orientation=from_xyz_rpy(np.zeros(3), get.vector(data, "tool_orientation", 3, "tool_orientation"))[:3, :3],

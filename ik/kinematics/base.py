@@ -47,9 +47,10 @@ class Kinematics:
         """(k, 6, n) geometric Jacobian at the tool_frame origin, base axes, linear rows first."""
         raise NotImplementedError
 
-    def solve(self, T: np.ndarray, seed: np.ndarray, config: str | None) -> np.ndarray:
+    def solve(self, T: np.ndarray, seed: np.ndarray, config: str | None, rotary=None) -> np.ndarray:
         """Joint positions (k, n) placing the tool_frame at T (k, 4, 4), continuing from ``seed``.
 
+        ``rotary`` (k, 3) are the programmed A, B, C, for machines whose joints they drive directly.
         Raises ik.errors.PointError(index, message) for a pose it cannot reach on the branch.
         """
         raise NotImplementedError

@@ -31,7 +31,7 @@ class ClosedForm(Kinematics):
                                                f"kinematics; branches: {', '.join(self.branch_names)}")
         return self.branch_names.index(config)
 
-    def solve(self, T, seed, config):
+    def solve(self, T, seed, config, rotary=None):
         b = self.branch_index(seed, config)
         q = self.branch(T, b)
         missing = np.isnan(q).any(axis=1)

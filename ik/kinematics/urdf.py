@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ik.errors import PointError
+from ik.errors import MachineError, PointError
 from ik.kinematics.base import Kinematics as BaseKinematics
 
 TOLERANCE = 1e-10
@@ -22,6 +22,10 @@ class Kinematics(BaseKinematics):
 
     def __init__(self, spec, limits, frame):
         super().__init__(spec, limits, frame)
+        if frame is None:
+            raise MachineError(spec.file, "urdf kinematics needs urdf = \"<file>\" and tool_frame")
+        if spec.part_frame is not None:
+            raise MachineError(spec.file, "part_frame is supported by closed-form kinematics only")
         model = frame.model
         self.revolute = np.array([model.joints[model.getJointId(n)].shortname().startswith("JointModelR")
                                   for n in self.joint_names])
@@ -32,7 +36,7 @@ class Kinematics(BaseKinematics):
     def jacobian(self, q):
         return self.frame.jacobian(np.atleast_2d(q))
 
-    def solve(self, T, seed, config):
+    def solve(self, T, seed, config, rotary=None):
         return dls_path(self.frame, T, seed, redundant=self.n > 6)
 
 

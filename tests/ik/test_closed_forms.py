@@ -11,13 +11,15 @@ CLOSED_FORM_MACHINES = [n for n in ik.builtin_machines() if ik.load_machine(n).k
 
 
 def pinocchio_fk(machine, q):
+    """Tool frame in the part frame (the URDF root unless the machine names one), by pinocchio."""
     model = pin.buildModelFromUrdf(str(machine.urdf))
     data = model.createData()
     fid = model.getFrameId(machine.tool_frame)
+    part = model.getFrameId(machine.spec.part_frame) if machine.spec.part_frame else 0
     out = []
     for qi in q:
         pin.framesForwardKinematics(model, data, qi)
-        out.append(data.oMf[fid].homogeneous.copy())
+        out.append((data.oMf[part].inverse() * data.oMf[fid]).homogeneous.copy())
     return np.array(out)
 
 
