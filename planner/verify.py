@@ -9,7 +9,7 @@ the peak value of the run.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -24,6 +24,9 @@ ABS_TOL = 1e-9
 #: Dense grid: at least this rate (Hz) and this many samples inside every piece.
 GRID_RATE = 2000.0
 SAMPLES_PER_PIECE = 4
+#: Torque (one inverse-dynamics call per sample) is checked on a uniform grid at
+#: least this fast and at least at the machine's servo rate, plus every breakpoint.
+TORQUE_RATE = 1000.0
 #: Samples evaluated per chunk (bounds memory on long programs).
 CHUNK = 200_000
 
@@ -39,11 +42,14 @@ class Violation:
 
     @property
     def ratio(self) -> float:
-        return abs(self.value) / self.limit if self.limit else float("inf")
+        """|value| / |limit|; inf for a limit of 0 (stock collisions: any depth is too much)."""
+        return abs(self.value) / abs(self.limit) if self.limit else float("inf")
 
     def to_dict(self) -> dict:
+        ratio = self.ratio
         return {"joint": self.joint, "quantity": self.quantity, "time": self.time,
-                "value": self.value, "limit": self.limit, "ratio": self.ratio, "line": self.line}
+                "value": self.value, "limit": self.limit, "ratio": ratio if np.isfinite(ratio) else None,
+                "line": self.line}
 
 
 @dataclass(frozen=True)
@@ -56,16 +62,37 @@ class Report:
     #: quantity -> per-joint peak |value| / limit (nan where the limit is unknown)
     peak_ratio: dict[str, list[float]] = field(default_factory=dict)
     samples: int = 0
+    #: planner.path_check.PathCheck when the program was checked too (feed, path deviation per line)
+    path: object = None
+    #: what the rapids were checked against ("box [..] - [..]", "mesh.stl"), None when not checked
+    stock: str | None = None
+    #: s: the vel/acc time-optimal cycle along the same path (given by the compiler), None when unknown
+    topp_bound: float | None = None
 
     @property
     def ok(self) -> bool:
         return not self.violations
 
+    @property
+    def topp_ratio(self) -> float | None:
+        return self.duration / self.topp_bound if self.topp_bound else None
+
+    def with_violations(self, extra) -> "Report":
+        """The report with ``extra`` violations merged in time order."""
+        vs = sorted((*self.violations, *extra), key=lambda v: (v.time, v.joint, v.quantity))
+        return replace(self, violations=tuple(vs))
+
     def to_dict(self) -> dict:
-        return {"ok": self.ok, "duration": self.duration, "samples": self.samples,
-                "joint_names": list(self.joint_names),
-                "peak_ratio": {k: [None if np.isnan(x) else x for x in v] for k, v in self.peak_ratio.items()},
-                "violations": [v.to_dict() for v in self.violations]}
+        doc = {"ok": self.ok, "duration": self.duration, "cycle_time": self.duration, "samples": self.samples,
+               "topp_bound": self.topp_bound, "cycle_over_topp": self.topp_ratio,
+               "joint_names": list(self.joint_names),
+               "peak_ratio": {k: [None if np.isnan(x) else x for x in v] for k, v in self.peak_ratio.items()},
+               "stock": self.stock,
+               "violations": [v.to_dict() for v in self.violations]}
+        if self.path is not None:
+            doc.update(self.path.summary())
+            doc["lines"] = self.path.lines.to_list()
+        return doc
 
 
 @dataclass(frozen=True)
@@ -98,32 +125,54 @@ def _diff(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.gradient(y, t, axis=0, edge_order=1)
 
 
-def dense_times(traj: Trajectory) -> np.ndarray:
-    """Every breakpoint, points inside every piece, and a uniform grid at GRID_RATE."""
+def dense_times(traj: Trajectory, rate: float = GRID_RATE, per_piece: int = SAMPLES_PER_PIECE) -> np.ndarray:
+    """Every breakpoint, ``per_piece`` points inside every piece, and a uniform grid at ``rate``."""
     b = traj.breaks
-    frac = (np.arange(SAMPLES_PER_PIECE) + 0.5) / SAMPLES_PER_PIECE
+    frac = (np.arange(per_piece) + 0.5) / per_piece
     inside = (b[:-1, None] + np.diff(b)[:, None] * frac[None, :]).ravel()
-    grid = np.arange(b[0], b[-1], 1.0 / GRID_RATE)
+    grid = np.arange(b[0], b[-1], 1.0 / rate) if rate > 0 else np.zeros(0)
     return np.unique(np.concatenate([b, inside, grid]))
 
 
 TorqueFn = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
-def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | None = None) -> Report:
-    """Check ``traj`` against ``limits``; ``torque(q, qd, qdd)`` adds the torque check."""
-    acc = _Accumulator(limits, torque)
+def torque_times(traj: Trajectory, rate: float) -> np.ndarray:
+    """Every breakpoint and a uniform grid at ``rate`` (≥ TORQUE_RATE): where inverse dynamics is evaluated."""
+    b = traj.breaks
+    return np.unique(np.concatenate([b, np.arange(b[0], b[-1], 1.0 / max(rate, TORQUE_RATE))]))
+
+
+def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | None = None,
+           torque_rate: float = TORQUE_RATE) -> Report:
+    """Check ``traj`` against ``limits``; ``torque(q, qd, qdd)`` adds the torque check.
+
+    Kinematic quantities are checked on :func:`dense_times`; torque, one
+    inverse-dynamics evaluation per sample, on :func:`torque_times` at
+    ``torque_rate`` (pass the machine's servo rate), or at the samples of a file.
+    """
+    with_torque = torque is not None and np.any(np.isfinite(limits.torque))
+    acc = _Accumulator(limits, with_torque)
     if isinstance(traj, Trajectory):
         t = dense_times(traj)
         for s in range(0, t.size, CHUNK):
             tc = t[s:s + CHUNK]
-            acc.add(tc, traj.evaluate(tc, 0), traj.evaluate(tc, 1), traj.evaluate(tc, 2),
-                    traj.evaluate(tc, 3), traj.line_at(tc))
+            acc.add(tc, traj.line_at(tc), position=traj.evaluate(tc, 0), velocity=traj.evaluate(tc, 1),
+                    acceleration=traj.evaluate(tc, 2), jerk=traj.evaluate(tc, 3))
+        if with_torque:
+            tt = torque_times(traj, torque_rate)
+            for s in range(0, tt.size, CHUNK):
+                tc = tt[s:s + CHUNK]
+                acc.add(tc, traj.line_at(tc), count=False,
+                        torque=torque(traj.evaluate(tc, 0), traj.evaluate(tc, 1), traj.evaluate(tc, 2)))
         names, duration = traj.joint_names, traj.duration
     else:
         qd, qdd, jerk = traj.derivatives()
         line = traj.line if traj.line is not None else np.zeros(traj.t.size, np.int32)
-        acc.add(traj.t, traj.q, qd, qdd, jerk, line)
+        values = dict(position=traj.q, velocity=qd, acceleration=qdd, jerk=jerk)
+        if with_torque:
+            values["torque"] = torque(traj.q, qd, qdd)
+        acc.add(traj.t, line, **values)
         names = traj.joint_names or tuple(f"q{j}" for j in range(traj.q.shape[1]))
         duration = float(traj.t[-1] - traj.t[0]) if traj.t.size else 0.0
     return acc.report(names, duration)
@@ -132,11 +181,11 @@ def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | N
 class _Accumulator:
     """Collects peaks and violation runs chunk by chunk."""
 
-    def __init__(self, limits: JointLimits, torque: TorqueFn | None):
-        self.limits, self.torque = limits, torque
+    def __init__(self, limits: JointLimits, with_torque: bool):
+        self.limits, self.with_torque = limits, with_torque
         n = len(limits)
         self.peaks = {q: np.zeros(n) for q in QUANTITIES}
-        self.runs: list[tuple[int, str, float, float, float, int]] = []
+        self.runs: list[list] = []
         self.open: dict[tuple[int, str], list] = {}
         self.count = 0
 
@@ -148,11 +197,10 @@ class _Accumulator:
         lim = {"velocity": L.velocity, "acceleration": L.acceleration, "jerk": L.jerk, "torque": L.torque}[quantity]
         return q, -lim, lim
 
-    def add(self, t, q, qd, qdd, jerk, line):
-        values = {"position": q, "velocity": qd, "acceleration": qdd, "jerk": jerk}
-        if self.torque is not None and np.any(np.isfinite(self.limits.torque)):
-            values["torque"] = self.torque(q, qd, qdd)
-        self.count += t.size
+    def add(self, t, line, count: bool = True, **values):
+        """Fold the samples at times ``t`` of each quantity given (name = value array (k, n))."""
+        if count:
+            self.count += t.size
         for quantity, x in values.items():
             x, lo, hi = self._bounds(quantity, x)
             known = np.isfinite(lo) & np.isfinite(hi)
@@ -196,5 +244,23 @@ class _Accumulator:
         vs = sorted((Violation(names[r[0]], r[1], r[2], r[3], abs(r[4]) if r[1] != "position" else r[4], r[6])
                      for r in self.runs), key=lambda v: (v.time, v.joint))
         peaks = {q: [float(x) if np.isfinite(x) else float("nan") for x in self.peaks[q]]
-                 for q in QUANTITIES if q != "torque" or self.torque is not None}
+                 for q in QUANTITIES if q != "torque" or self.with_torque}
         return Report(duration, tuple(names), tuple(vs), peaks, self.count)
+
+
+def verify_program(traj: Trajectory, machine, toolpath=None, stock=None) -> Report:
+    """Everything the report proves about ``traj`` on ``machine``: joint limits and torque
+    (at the servo rate); with the programmed ``toolpath``, feed and path deviation per line;
+    with a ``planner.stock.Stock``, every rapid through material."""
+    torque = machine.inverse_dynamics if machine.dynamics() is not None else None
+    report = verify(traj, machine.limits, torque, machine.servo_rate)
+    if toolpath is None:
+        return report
+    from planner.path_check import check_path, tool_samples
+
+    samples = tool_samples(traj, machine, toolpath)
+    path = check_path(traj, machine, toolpath, samples)
+    extra = list(path.violations)
+    if stock is not None:
+        extra += stock.check_rapids(samples, toolpath)
+    return replace(report.with_violations(extra), path=path, stock=None if stock is None else stock.describe())

@@ -1,0 +1,315 @@
+"""Feed and path deviation of a trajectory against the programmed toolpath, per G-code line.
+
+The trajectory is sampled densely (every breakpoint, points inside every
+piece, a uniform grid at least at the servo rate); forward kinematics gives
+the tool tip p(t) and its velocity J(q) q̇ in the G-code frame.  Each sample
+is matched to the programmed segments of its G-code line (and their
+neighbours, which blends at corners reach into), in program order; its path
+deviation is the exact distance to the nearest of them, lines and
+arcs/helices alike (not to via points), and its programmed feed that of the
+nearest segment of its own line.  Tool speed above F (beyond FEED_TOL) and
+deviation beyond the line's tolerance are violations; time below F is
+reported, not a violation (the machine must slow down at corners and stops).
+"""
+from __future__ import annotations
+
+from bisect import bisect_left
+from dataclasses import dataclass
+
+import numpy as np
+
+from gcode.toolpath import ARC, LINEAR, RAPID, Toolpath, _ArcGeometry
+from planner.trajectory import Trajectory
+from planner.verify import Violation, dense_times
+
+#: Relative band around the programmed feed: faster is a violation, slower counts as time below feed.
+FEED_TOL = 0.01
+#: Lowest rate (Hz) of the uniform part of the sample grid, and points inside every piece (odd: the middle is one).
+PATH_RATE = 1000.0
+POINTS_PER_PIECE = 5
+#: Runs of the toolpath searched ahead of the current one when matching a line (program order).
+LOOKAHEAD_RUNS = 64
+#: Samples per chunk of forward kinematics.
+CHUNK = 50_000
+TOOL = "tool"
+
+
+@dataclass(frozen=True)
+class ToolSamples:
+    """The tool along the trajectory: times, tip positions and speeds (G-code frame), and the
+    programmed segment each sample belongs to, with its distance from the programmed path."""
+
+    t: np.ndarray
+    weight: np.ndarray  # seconds each sample stands for
+    position: np.ndarray
+    speed: np.ndarray
+    segment: np.ndarray
+    line: np.ndarray
+    deviation: np.ndarray
+
+
+@dataclass(frozen=True)
+class LineChecks:
+    """Per G-code line with motion (struct of arrays): programmed feed (m/s, nan for rapids),
+    seconds on the line, seconds below the feed, tool speed max/mean, largest path deviation
+    and its tolerance (m)."""
+
+    line: np.ndarray
+    kind: np.ndarray
+    feed: np.ndarray
+    time: np.ndarray
+    time_below_feed: np.ndarray
+    speed_max: np.ndarray
+    speed_mean: np.ndarray
+    deviation: np.ndarray
+    tolerance: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.line.size)
+
+    def to_list(self) -> list[dict]:
+        def num(x):
+            return None if not np.isfinite(x) else float(x)
+        return [{"line": int(self.line[i]), "kind": ("rapid", "linear", "arc", "dwell")[int(self.kind[i])],
+                 "feed": num(self.feed[i]), "time": num(self.time[i]), "time_below_feed": num(self.time_below_feed[i]),
+                 "speed_max": num(self.speed_max[i]), "speed_mean": num(self.speed_mean[i]),
+                 "deviation": num(self.deviation[i]), "tolerance": num(self.tolerance[i])} for i in range(len(self))]
+
+
+@dataclass(frozen=True)
+class PathCheck:
+    """What the program check found: per-line results, violations, and the totals of the summary."""
+
+    lines: LineChecks
+    violations: tuple[Violation, ...]
+    samples: ToolSamples
+    feed_time: float  # seconds on feed moves
+    time_below_feed: float
+    max_deviation: float
+    worst_line: int  # line of the largest deviation on a feed move (0: none)
+
+    def summary(self) -> dict:
+        return {"feed_time": self.feed_time, "time_below_feed": self.time_below_feed,
+                "max_path_deviation": self.max_deviation, "worst_path_line": self.worst_line}
+
+
+def tool_motion(machine, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Tool-tip positions (k, 3) and velocities J_v(q) q̇ (k, 3) in the G-code frame."""
+    jac = getattr(machine, "jacobians", None) or getattr(machine, "_jacobians", None)
+    pos, vel = np.empty((len(q), 3)), np.empty((len(q), 3))
+    for s in range(0, len(q), CHUNK):
+        qc, qdc = q[s:s + CHUNK], qd[s:s + CHUNK]
+        pos[s:s + CHUNK] = machine.tool_position(qc)
+        J = jac(qc) if jac is not None else np.array([machine.jacobian(x) for x in qc])
+        vel[s:s + CHUNK] = np.einsum("kij,kj->ki", J[:, :3, :], qdc)
+    return pos, vel
+
+
+def sample_times(traj: Trajectory, rate: float) -> np.ndarray:
+    """Breakpoints, POINTS_PER_PIECE inside every piece and a uniform grid at ``rate``."""
+    return dense_times(traj, rate=max(rate, PATH_RATE), per_piece=POINTS_PER_PIECE)
+
+
+def _weights(t: np.ndarray) -> np.ndarray:
+    """Seconds each sample stands for (half the gaps to its neighbours)."""
+    if t.size < 2:
+        return np.zeros_like(t)
+    gaps = np.diff(t)
+    return 0.5 * (np.concatenate([[0.0], gaps]) + np.concatenate([gaps, [0.0]]))
+
+
+class SegmentGeometry:
+    """Exact distance from points to toolpath segments: chords for lines/rapids/dwells, helices for arcs."""
+
+    def __init__(self, tp: Toolpath):
+        self.tp = tp
+        self.arc_rows = np.flatnonzero(tp.kind == ARC)
+        self.arc_of = np.full(len(tp), -1)
+        self.arc_of[self.arc_rows] = np.arange(self.arc_rows.size)
+        self.arcs = _ArcGeometry(tp, self.arc_rows) if self.arc_rows.size else None
+
+    def distance(self, p: np.ndarray, seg: np.ndarray) -> np.ndarray:
+        """(m,) distance of point p[i] from segment seg[i]."""
+        d = np.empty(len(seg))
+        on_arc = self.arc_of[seg] >= 0
+        lin = ~on_arc
+        if lin.any():
+            d[lin] = _chord_distance(p[lin], self.tp.start[seg[lin]], self.tp.end[seg[lin]])
+        if on_arc.any():
+            d[on_arc] = self._helix_distance(p[on_arc], self.arc_of[seg[on_arc]])
+        return d
+
+    def _helix_distance(self, p: np.ndarray, i: np.ndarray) -> np.ndarray:
+        """min over s in [0, 1] of |P(s) - p| for arc i: the angular match (nearest turn by height),
+        refined by Newton on |P(s) - p|² (exact for planar arcs, converged for helices and spirals)."""
+        g = self.arcs
+        a, c, u, w = g.axis[i], g.center[i], g.u0p[i], g.w0[i]
+        r0 = np.where(g.r0[i] > 0, g.r0[i], 1.0)
+        theta, h0, dh, dr = g.angle[i], g.h0[i], g.h1[i] - g.h0[i], g.r1[i] - g.r0[i]
+        rel = p - c
+        hp = np.einsum("ij,ij->i", rel, a)
+        psi = np.mod(np.arctan2(np.einsum("ij,ij->i", rel, w), np.einsum("ij,ij->i", rel, u)), 2 * np.pi)
+        turn = 2 * np.pi
+        sh = np.divide(hp - h0, dh, out=np.zeros_like(hp), where=np.abs(dh) > 1e-15)
+        k0 = np.where(np.abs(dh) > 1e-15, np.round((sh * theta - psi) / turn), 0.0)
+        cands = [np.zeros_like(hp), np.ones_like(hp)]
+        cands += [np.clip((psi + turn * (k0 + dk)) / theta, 0.0, 1.0) for dk in (-1, 0, 1)]
+
+        def point(s, order=0):
+            phi = s * theta
+            cs, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
+            rho = ((g.r0[i] + s * dr) / r0)[:, None]
+            radial, dradial = u * cs + w * sn, w * cs - u * sn
+            if order == 0:
+                return c + a * (h0 + s * dh)[:, None] + rho * radial
+            d1 = a * dh[:, None] + (dr / r0)[:, None] * radial + rho * theta[:, None] * dradial
+            d2 = 2 * (dr / r0 * theta)[:, None] * dradial - rho * (theta ** 2)[:, None] * radial
+            return d1, d2
+
+        dist = np.stack([np.linalg.norm(point(s) - p, axis=1) for s in cands])
+        s = np.choose(np.argmin(dist, axis=0), cands)
+        for _ in range(4):
+            e = point(s) - p
+            d1, d2 = point(s, 1)
+            f1 = np.einsum("ij,ij->i", e, d1)
+            f2 = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", e, d2)
+            s = np.clip(s - np.divide(f1, f2, out=np.zeros_like(f1), where=f2 > 0), 0.0, 1.0)
+        return np.minimum(np.linalg.norm(point(s) - p, axis=1), dist.min(axis=0))
+
+
+def _chord_distance(p, a, b):
+    ab = b - a
+    den = np.einsum("ij,ij->i", ab, ab)
+    u = np.clip(np.divide(np.einsum("ij,ij->i", p - a, ab), den, out=np.zeros_like(den), where=den > 0), 0.0, 1.0)
+    return np.linalg.norm(p - (a + u[:, None] * ab), axis=1)
+
+
+def candidate_ranges(tp_line: np.ndarray, sample_line: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For every sample the toolpath rows [lo, hi) it may be on: the run of rows of its line
+    met next in program order, widened by one row each side (blends and joint-space
+    interpolation at a corner lean on the neighbouring segment)."""
+    n = tp_line.size
+    cut = np.flatnonzero(np.diff(tp_line) != 0) + 1
+    run_lo, run_hi = np.concatenate([[0], cut]), np.concatenate([cut, [n]])
+    by_line: dict[int, list[int]] = {}
+    for r, ln in enumerate(tp_line[run_lo].tolist()):
+        by_line.setdefault(ln, []).append(r)
+    scut = np.flatnonzero(np.diff(sample_line) != 0) + 1
+    s_lo = np.concatenate([[0], scut]) if sample_line.size else np.zeros(0, int)
+    s_hi = np.concatenate([scut, [sample_line.size]]) if sample_line.size else np.zeros(0, int)
+    lo, hi = np.empty(s_lo.size, np.int64), np.empty(s_lo.size, np.int64)
+    ptr = 0
+    for u, ln in enumerate(sample_line[s_lo].tolist()):
+        runs = by_line.get(ln)
+        r = None
+        if runs:
+            k = bisect_left(runs, ptr)
+            if k < len(runs) and runs[k] - ptr <= LOOKAHEAD_RUNS:
+                r = runs[k]
+            elif k > 0 and ptr - runs[k - 1] <= 1:
+                r = runs[k - 1]
+            else:
+                r = runs[min(k, len(runs) - 1)]
+        if r is None:  # a line the toolpath does not know (0: a foreign file): stay where we are
+            lo[u], hi[u] = max(run_lo[ptr] - 1, 0), min(run_hi[ptr] + 1, n)
+            continue
+        ptr = r
+        lo[u], hi[u] = max(run_lo[r] - 1, 0), min(run_hi[r] + 1, n)
+    counts = s_hi - s_lo
+    return np.repeat(lo, counts), np.repeat(hi, counts)
+
+
+def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeometry | None = None):
+    """Segment of each sample (nearest among its line's rows, else nearest candidate) and its
+    distance from the programmed path (nearest candidate)."""
+    geometry = geometry or SegmentGeometry(tp)
+    known = np.isin(line, tp.line)
+    if not known.all() and not known.any() and len(tp) <= 4096:
+        lo, hi = np.zeros(line.size, np.int64), np.full(line.size, len(tp))  # no lines at all: every row
+    else:
+        lo, hi = candidate_ranges(tp.line, line)
+    counts = hi - lo
+    owner = np.repeat(np.arange(line.size), counts)
+    first = np.cumsum(counts) - counts
+    seg = lo[owner] + (np.arange(owner.size) - first[owner])
+    d = geometry.distance(p[owner], seg)
+    deviation = np.minimum.reduceat(d, first) if owner.size else np.zeros(0)
+    foreign = tp.line[seg] != line[owner]
+    order = np.lexsort((d, foreign, owner))
+    best = order[first]
+    return seg[best], deviation
+
+
+def _runs(mask: np.ndarray, group: np.ndarray):
+    """(start, end) index pairs (end inclusive) of consecutive True samples with the same group."""
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return []
+    split = np.flatnonzero((np.diff(idx) > 1) | (np.diff(group[idx]) != 0)) + 1
+    return [(int(a[0]), int(a[-1])) for a in np.split(idx, split)]
+
+
+def tool_samples(traj: Trajectory, machine, tp: Toolpath, rate: float | None = None) -> ToolSamples:
+    """The tool along ``traj`` matched to the programmed toolpath ``tp``."""
+    t = sample_times(traj, rate or getattr(machine, "servo_rate", PATH_RATE))
+    q, qd = traj.evaluate(t, 0), traj.evaluate(t, 1)
+    pos, vel = tool_motion(machine, q, qd)
+    line = traj.line_at(t).astype(np.int64)
+    seg, dev = locate(tp, pos, line)
+    return ToolSamples(t, _weights(t), pos, np.linalg.norm(vel, axis=1), seg, tp.line[seg].astype(np.int64), dev)
+
+
+def check_path(traj: Trajectory, machine, tp: Toolpath, samples: ToolSamples | None = None,
+               feed_tol: float = FEED_TOL) -> PathCheck:
+    """Feed and path deviation of ``traj`` (on ``machine``) against the programmed toolpath ``tp``."""
+    ts = samples or tool_samples(traj, machine, tp)
+    kind, feed = tp.kind[ts.segment], tp.feed[ts.segment]
+    tol_row = tp.tolerance[ts.segment]
+    tol = np.where(np.isfinite(tol_row) & (tol_row > 0), tol_row, machine.default_tolerance)
+    cutting = np.isin(kind, (LINEAR, ARC)) & np.isfinite(feed) & (feed > 0)
+    fast = cutting & (ts.speed > feed * (1 + feed_tol))
+    slow = cutting & (ts.speed < feed * (1 - feed_tol))
+    off = cutting & (ts.deviation > tol)
+    violations = []
+    for mask, quantity, value, limit in ((fast, "feed", ts.speed, feed), (off, "path", ts.deviation, tol)):
+        for a, b in _runs(mask, ts.line):
+            k = a + int(np.argmax(value[a:b + 1] / limit[a:b + 1]))
+            violations.append(Violation(TOOL, quantity, float(ts.t[a]), float(value[k]), float(limit[k]), int(ts.line[a])))
+    lines = _per_line(ts, kind, feed, tol, slow, cutting)
+    worst = int(lines.line[np.nanargmax(np.where(np.isin(lines.kind, (LINEAR, ARC)), lines.deviation, -1.0))]) \
+        if len(lines) and np.isin(lines.kind, (LINEAR, ARC)).any() else 0
+    return PathCheck(lines, tuple(violations), ts, float(ts.weight[cutting].sum()), float(ts.weight[slow].sum()),
+                     float(ts.deviation[cutting].max()) if cutting.any() else 0.0, worst)
+
+
+def _per_line(ts: ToolSamples, kind, feed, tol, slow, cutting) -> LineChecks:
+    moving = kind != 3  # dwells hold still
+    line = ts.line[moving]
+    if line.size == 0:
+        z = np.zeros(0)
+        return LineChecks(z.astype(int), z.astype(int), z, z, z, z, z, z, z)
+    uniq, inv = np.unique(line, return_inverse=True)
+    L = uniq.size
+    w = ts.weight[moving]
+
+    def total(x):
+        return np.bincount(inv, weights=x, minlength=L)
+
+    def peak(x):
+        out = np.full(L, -np.inf)
+        np.maximum.at(out, inv, x)
+        return out
+
+    time = total(w)
+    k = kind[moving]
+    first_kind = np.full(L, RAPID)
+    first_kind[inv[::-1]] = k[::-1]
+    cut_k = cutting[moving]
+    line_kind = np.where(peak(cut_k.astype(float)) > 0, np.where(peak((k == ARC) & cut_k) > 0, ARC, LINEAR), first_kind)
+    feed_l = np.full(L, np.nan)
+    feed_l[inv[cut_k]] = feed[moving][cut_k]
+    return LineChecks(
+        line=uniq, kind=line_kind.astype(int), feed=feed_l, time=time,
+        time_below_feed=total(w * slow[moving]), speed_max=peak(ts.speed[moving]),
+        speed_mean=np.divide(total(w * ts.speed[moving]), time, out=np.zeros(L), where=time > 0),
+        deviation=peak(ts.deviation[moving]), tolerance=peak(tol[moving]))

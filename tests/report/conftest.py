@@ -1,0 +1,33 @@
+"""Shared helpers for the report tests: toolpaths from rows and exact piecewise-linear trajectories."""
+import numpy as np
+import pytest
+
+from gcode.toolpath import ARC, Toolpath
+
+NAN3 = [np.nan] * 3
+
+
+def toolpath(segments):
+    """Toolpath from (kind, start, end, feed, line[, center, axis, angle]) tuples (SI units)."""
+    rows = {k: [] for k in ("kind", "start", "end", "center", "axis", "angle", "rotary_start", "rotary_end",
+                            "feed", "duration", "tolerance", "line")}
+    for s in segments:
+        kind, start, end, feed, line = s[:5]
+        rows["kind"].append(kind)
+        rows["start"].append(start)
+        rows["end"].append(end)
+        rows["center"].append(s[5] if kind == ARC else NAN3)
+        rows["axis"].append(s[6] if kind == ARC else NAN3)
+        rows["angle"].append(s[7] if kind == ARC else 0.0)
+        rows["rotary_start"].append([0, 0, 0])
+        rows["rotary_end"].append([0, 0, 0])
+        rows["feed"].append(feed)
+        rows["duration"].append(np.nan)
+        rows["tolerance"].append(np.nan)
+        rows["line"].append(line)
+    return Toolpath.from_rows(rows)
+
+
+@pytest.fixture
+def make_toolpath():
+    return toolpath
