@@ -15,13 +15,22 @@ from ik.jointpath import JointLimits
 TWO_PI = 2.0 * np.pi
 
 
-def unwrap(q: np.ndarray, revolute: np.ndarray, seed: np.ndarray) -> np.ndarray:
-    """Revolute columns made continuous along the path, the first point nearest ``seed`` modulo 2 pi."""
+def unwrap(q: np.ndarray, revolute: np.ndarray, seed: np.ndarray, limits: JointLimits) -> np.ndarray:
+    """Revolute columns made continuous along the path.
+
+    The first point takes the 2 pi multiple inside the position limits nearest ``seed`` (the
+    nearest one at all if none is inside); the rest follow without jumps larger than pi.
+    """
     q = np.array(q, dtype=float)
     if q.size == 0 or not revolute.any():
         return q
     r = q[:, revolute]
-    r[0] += TWO_PI * np.round((seed[revolute] - r[0]) / TWO_PI)
+    lo, hi = limits.position[revolute, 0], limits.position[revolute, 1]
+    turns = np.arange(-3, 4)[:, None]
+    cand = r[0] + TWO_PI * turns  # (7, j)
+    inside = (cand >= lo - 1e-9) & (cand <= hi + 1e-9)
+    cost = np.abs(cand - seed[revolute]) + np.where(inside, 0.0, 1e3)
+    r[0] = cand[np.argmin(cost, axis=0), np.arange(r.shape[1])]
     q[:, revolute] = np.unwrap(r, axis=0)
     return q
 

@@ -20,6 +20,8 @@ from ik.se3 import from_xyz_rpy, inverse, pose_error, transform
 #: kinematics name in a machine file -> module in ik/kinematics
 KINEMATICS = {
     "cartesian": "cartesian",
+    "planar-2r": "planar2r",
+    "scara": "scara",
     "table-table-5axis": "trunnion",
     "ur": "ur",
     "urdf": "urdf",

@@ -38,7 +38,7 @@ class ClosedForm(Kinematics):
         if missing.any():
             i = int(np.argmax(missing))
             raise PointError(i, self._unreachable(self.branches(T[i:i + 1])[0], b, T[i]))
-        return unwrap(q, self.revolute, seed)
+        return unwrap(q, self.revolute, seed, self.limits)
 
     def _unreachable(self, cand_i: np.ndarray, b: int, T_i: np.ndarray) -> str:
         others = [self.branch_names[j] for j in range(len(cand_i))

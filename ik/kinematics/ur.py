@@ -6,7 +6,7 @@ Universal Robots UR-5/UR-10 arms", 2013, written for these frames):
   sit d4 (and d4 + d6 cos q5) along z1:    q1 = atan2(p5y, p5x) + asin(d4/r) or + pi - asin(d4/r)
                                            q5 = +-acos((p6 . z1 - d4) / d6)
   R16 = R01^T R06 = Rz(phi) Ry(-q5) Rz(q6): q6 from its third row, phi = q2 + q3 + q4 from its
-  third column; o4 in frame 1 is planar, giving q3 = +-acos(...) and q2, q4 of a planar 2R arm.
+  third column; o4 in frame 1 is planar: q2, q3 of the two-link arm a2, a3, and q4 = phi - q2 - q3.
 Branch b = 4 shoulder + 2 wrist + elbow; names say which sign each choice takes.
 """
 from __future__ import annotations
@@ -16,6 +16,7 @@ import numpy as np
 from ik.errors import MachineError
 from ik.kinematics.closed_form import ClosedForm
 from ik.kinematics.dh import dh_frames, revolute_jacobian
+from ik.kinematics.two_link import two_link_ik
 from ik.se3 import inverse, rot, transform
 
 GEOMETRY = ("d1", "a2", "a3", "d4", "d5", "d6")
@@ -78,10 +79,7 @@ class Kinematics(ClosedForm):
             p14 = np.einsum("kji,kj->ki", R01, p6 - np.array([0.0, 0.0, self.d1])) - self.d6 * R16[:, :, 2]
             x = p14[:, 0] - self.d5 * np.sin(phi)
             y = p14[:, 1] + self.d5 * np.cos(phi)
-            c3 = (x * x + y * y - self.a2 ** 2 - self.a3 ** 2) / (2.0 * self.a2 * self.a3)
-            q3 = np.arccos(np.clip(c3, -1.0, 1.0)) * (-1.0 if elbow else 1.0)
-            q3 = np.where(np.abs(c3) > 1.0 + 1e-12, np.nan, q3)
-            q2 = np.arctan2(y, x) - np.arctan2(self.a3 * np.sin(q3), self.a2 + self.a3 * np.cos(q3))
+            q2, q3 = two_link_ik(x, y, self.a2, self.a3, -1.0 if elbow else 1.0)
             q4 = phi - q2 - q3
         q = np.stack([q1, q2, q3, q4, q5, q6], axis=1)
         return (q + np.pi) % (2 * np.pi) - np.pi

@@ -42,7 +42,10 @@ def test_every_branch_reproduces_pinocchio_fk(name):
         qb = all_b[:, b]
         ok = ~np.isnan(qb).any(axis=1)
         assert ok.mean() > 0.5, f"branch {m.kin.branch_names[b]} solves only {ok.mean():.0%} of reachable poses"
-        np.testing.assert_allclose(pinocchio_fk(m, qb[ok]), T[ok], atol=1e-10)
+        Tb = pinocchio_fk(m, qb[ok])
+        np.testing.assert_allclose(Tb[:, :3, 3], T[ok, :3, 3], atol=1e-10)
+        if max(m.kin.task_rows) >= 3:  # the machine controls the orientation too
+            np.testing.assert_allclose(Tb[:, :3, :3], T[ok, :3, :3], atol=1e-10)
         assert np.all(m.kin.branch_of(qb[ok]) == b)
         own = ok & (m.kin.branch_of(q) == b)
         wrapped = (qb[own] - q[own] + np.pi) % (2 * np.pi) - np.pi
