@@ -58,13 +58,15 @@ class ControlFlow:
             self.subs[label] = s
             stack.append(s)
         elif kw in ("if", "repeat", "do"):
-            stack.append(Structure(kw, label, i))
+            s = Structure(kw, label, i)
+            stack.append(s)
         elif kw == "while":
             if stack and stack[-1].keyword == "do" and stack[-1].label == label:
                 s = stack.pop()
                 s.end = i
             else:
-                stack.append(Structure("while", label, i))
+                s = Structure("while", label, i)
+                stack.append(s)
         elif kw in ("elseif", "else"):
             s = top("if", kw)
             if s.branches and self.owords[s.branches[-1]].keyword == "else":

@@ -25,6 +25,7 @@ class Dialect:
     g_codes: frozenset[int] | None  # code10 set accepted; None = all the interpreter knows
     any_m_code: bool               # unknown M codes are recorded as events (Marlin)
     text_mcodes: frozenset[int]    # M codes whose argument is free text (M117 msg)
+    flag_words: bool = False       # letters without numbers (Marlin M84 X Y, G28 X)
     event_g_codes: frozenset[int] = frozenset()  # G codes recorded as events only (Marlin G29...)
 
 
@@ -51,6 +52,6 @@ MARLIN = Dialect(
     programming=False, radius_rule=linuxcnc_radius_check,
     g_codes=frozenset((0, 10, 20, 30, 40, 170, 180, 190, 200, 210, 280, 900, 910, 920)),
     any_m_code=True, text_mcodes=frozenset((117, 118)),
-    event_g_codes=frozenset((100, 110, 290, 800)))  # firmware retract, bed levelling, mesh check
+    flag_words=True, event_g_codes=frozenset((100, 110, 290, 800)))  # firmware retract, bed levelling, mesh check
 
 DIALECTS = {d.name: d for d in (LINUXCNC, GRBL, MARLIN)}

@@ -84,7 +84,7 @@ class Interpreter:
         if b is None:
             try:
                 b = lex_line(self.lines[i], self.d.letters, self.d.text_mcodes,
-                             None if self.d.programming else self.d.name)
+                             None if self.d.programming else self.d.name, self.d.flag_words)
             except LineError as e:
                 raise self.error(e.message, i + 1, e.col) from None
             self.blocks[i] = b
@@ -236,7 +236,7 @@ class Interpreter:
             self._assign(assigns)
             return
         for k, (v, c) in words.items():
-            if math.isnan(v) or math.isinf(v):
+            if math.isinf(v) or (math.isnan(v) and not self.d.flag_words):
                 raise LineError(f"{k.upper()} value is not a finite number", c)
         self.pending: list[tuple] = []
         self.pending_events: list[Event] = []
@@ -288,6 +288,10 @@ class Interpreter:
                 raise LineError(f"{code_name('G', code)} is not part of the {self.d.name} dialect", col)
             if code in G_UNSUPPORTED:
                 raise LineError(G_UNSUPPORTED[code], col)
+            if group == MOTION and group in modes and 800 in (code, modes[group][0]):
+                if code != 800:                    # LinuxCNC: G80 yields to the other motion code
+                    modes[group] = (code, col)
+                continue
             if group in modes:
                 raise LineError(f"{code_name('G', modes[group][0])} and {code_name('G', code)} are "
                                 f"both in the {group} modal group; use one per block", col)
@@ -330,6 +334,13 @@ class Interpreter:
         nonmodal = modes.get(NONMODAL)
         nm = nonmodal[0] if nonmodal else None
         axis_letters = [k for k in words if k in "xyzabcuvw@^"]
+        if d.any_m_code and mmodes and not modes:
+            axis_letters = []                      # Marlin: words of an M-code line are its arguments
+            used.update(words)
+        elif nm != 280:
+            flag = next((k for k, (v, _) in words.items() if v != v), None)
+            if flag:
+                raise LineError(f"{flag.upper()} word needs a number", words[flag][1])
         if any(k in "abc" for k in words):
             self.uses_rotary = True
 
@@ -346,6 +357,8 @@ class Interpreter:
                 raise LineError(G_UNSUPPORTED.get(motion_given[0], f"{code_name('G', motion_given[0])} is not supported"),
                                 motion_given[1])
             s.motion = motion_given[0]
+        full_circle = (not axis_letters and not nm_axes and s.motion in ARCS
+                       and any(k in words for k in "ijk"))   # centre words, no end point
 
         # 1-2 feed mode, F
         fm = modes.get(FEED_MODE)
@@ -451,7 +464,7 @@ class Interpreter:
         if nm is not None and nm not in (40, 530):
             self._nonmodal(s, off, nm, nonmodal[1], words, used)
         # 18 motion
-        if axis_letters and not nm_axes:
+        if (axis_letters and not nm_axes) or full_circle:
             if s.motion == 800:
                 c = words[axis_letters[0]][1]
                 raise LineError(("G80 cancels motion: " if motion_given else "")
@@ -470,7 +483,7 @@ class Interpreter:
                 self.ended = True
         # every word used by something
         for k, (v, c) in words.items():
-            if k in used or k in "xyzabcuvw@^" or k in "fst":
+            if k in used or k in "xyzabcuvw@^efst":
                 continue
             raise LineError(f"{k.upper()} word is not used by any code in this block", c)
 
@@ -520,6 +533,9 @@ class Interpreter:
             h = int(h)
             if h == 0:
                 off.tlo = [0.0, 0.0, 0.0]
+            elif not self.tools:
+                off.tlo = [0.0, 0.0, 0.0]          # no tool table: tools measured at the gauge line
+                self._event(self._line, "G43", float(h), "no tool table: length offset 0", pending=True)
             elif h not in self.tools:
                 raise LineError(f"G43 H{h}: tool {h} is not in the tool table "
                                 f"(known: {sorted(self.tools) or 'none'})", col)
@@ -567,7 +583,7 @@ class Interpreter:
                                 words[AXES[given[0]]][1])
             (off.g28 if nm == 281 else off.g30)[:] = self.pos
         elif nm == 920:
-            if not given:
+            if not given and "e" not in words:       # Marlin: G92 E0 resets the extruder only
                 raise LineError("G92 needs at least one axis word", col)
             base = off.to_program(self.pos, s.coord)
             for k in given:
@@ -718,9 +734,9 @@ class Interpreter:
         elif code == 10:
             self._linear_to(s, mach, words, col)
         else:
-            self._arc(s, off, words, used, cur, prog, mach, col)
+            self._arc(s, off, words, used, cur, prog, mach, col, motion_given is not None)
 
-    def _arc(self, s, off, words, used, cur, prog, mach, col) -> None:
+    def _arc(self, s, off, words, used, cur, prog, mach, col, explicit: bool) -> None:
         (i0, i1, n), (lu, lv), ln = PLANES[s.plane]
         u = s.units
         unit_mm = u == MM
@@ -745,7 +761,9 @@ class Interpreter:
         else:
             if lu not in words and lv not in words:
                 raise LineError(f"an arc in the {AXES[i0].upper()}{AXES[i1].upper()} plane needs "
-                                f"{lu.upper()} or {lv.upper()} (centre) or R (radius)", col)
+                                f"{lu.upper()} or {lv.upper()} (centre) or R (radius)"
+                                + ("" if explicit else
+                                   f"; {code_name('G', s.motion)} is still the active motion mode"), col)
             if s.arc_absolute:
                 if lu not in words or lv not in words:
                     raise LineError(f"G90.1 absolute arc centres need both {lu.upper()} and {lv.upper()}", col)

@@ -91,9 +91,10 @@ def compact(code: list[tuple[str, int]]) -> tuple[str, list[int]]:
 
 
 def lex_line(raw: str, letters: frozenset[str], text_mcodes: frozenset[int] = frozenset(),
-             no_programming: str | None = None) -> Block:
+             no_programming: str | None = None, flags: bool = False) -> Block:
     """Lex one line (no newline).  ``letters``: word letters the dialect accepts besides G, M, N;
-    ``no_programming``: name of a dialect without parameters, expressions and O-words."""
+    ``no_programming``: name of a dialect without parameters, expressions and O-words;
+    ``flags``: a letter without a number is a flag word (Marlin's ``M84 X Y``), value nan."""
     b = Block()
     stripped = raw.lstrip()
     if stripped.startswith("/"):
@@ -145,6 +146,9 @@ def lex_line(raw: str, letters: frozenset[str], text_mcodes: frozenset[int] = fr
             c.pos += 1
             if ch in b.words:
                 c.fail(f"two {ch.upper()} words in one block", c.pos - 1)
+            if flags and (c.at_end() or c.peek() not in "+-.0123456789"):
+                b.words[ch] = (float("nan"), col)
+                continue
             b.words[ch] = (read_real(c), col)
             continue
         if ch == "n":

@@ -32,7 +32,7 @@ class ParseOptions:
     block_delete: bool = True
     extra_mcodes: frozenset = frozenset()
     max_blocks: int = 50_000_000
-    fast: bool = False
+    fast: bool = True
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,275 @@
+"""The vectorised common path: runs of plain G0/G1/G2/G3 lines interpreted with numpy.
+
+CAM output is mostly lines like ``G1 X1.25 Y-3.5 Z-.5 F1200``.  The whole text is
+classified once with byte-level numpy operations: a line is *plain* when it has
+only the words N (first), G0-G3, X Y Z A B C I J K F (E in Marlin) with plain numbers,
+each letter once, and no comments.  A run of plain lines is then executed in
+one go: modal motion and feed forward-filled, absolute or incremental targets,
+arcs in any plane with LinuxCNC's radius check, G93 inverse time, the active
+offsets and rotation.  It
+gives exactly the rows the block interpreter would give; whenever a run holds
+anything the block interpreter would refuse (missing feed, a bad arc, an I word
+on a line move, ...) the run is handed back to it, so errors are its errors.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .arcs import linuxcnc_radius_check
+from .modal import MM, PLANES
+from .segments import ROW_WIDTH
+from .toolpath import ARC, LINEAR, RAPID
+
+MIN_RUN = 8
+DEG = math.pi / 180.0
+_LETTERS = "GXYZABCIJKFN"
+
+
+def _table(chars: str) -> np.ndarray:
+    t = np.zeros(256, dtype=bool)
+    t[np.frombuffer(chars.encode(), np.uint8)] = True
+    return t
+
+
+_NUMCH = _table("0123456789.+-")
+_SPACE = _table(" \t\r")
+
+
+class FastPath:
+    """Plain-line classification of a program and vectorised execution of its runs."""
+
+    def __init__(self, lines: list[str], interp):
+        self.n = n = len(lines)
+        self.blocked_until = -1
+        extra = "E" if interp.d.flag_words else ""
+        self.letters = _LETTERS + extra
+        allowed = _NUMCH | _SPACE | _table(self.letters)
+        text = "\n".join(lines).upper() + "\n"
+        b = np.frombuffer(text.encode("ascii", "replace"), np.uint8)
+        nl = np.flatnonzero(b == 10)
+        if nl.size != n:      # a line break str.splitlines knows but "\n" does not: stay slow
+            self.plain = np.zeros(n, dtype=bool)
+            self.run_end = np.zeros(n, dtype=np.int64)
+            return
+        line_of = lambda pos: np.searchsorted(nl, pos)  # noqa: E731
+        plain = np.ones(n, dtype=bool)
+        bad = np.flatnonzero(~allowed[b] & (b != 10))
+        plain[line_of(bad)] = False
+
+        numch = _NUMCH[b]
+        prev = np.concatenate(([False], numch[:-1]))
+        nxt = np.concatenate((numch[1:], [False]))
+        starts = np.flatnonzero(numch & ~prev)
+        ends = np.flatnonzero(numch & ~nxt) + 1
+        sign = (b == 43) | (b == 45)
+        plain[line_of(np.flatnonzero(sign & prev))] = False          # sign inside a number
+        tok_line = line_of(starts)
+        dots = np.flatnonzero(b == 46)
+        tok_of_dot = np.searchsorted(starts, dots, side="right") - 1
+        ndots = np.bincount(tok_of_dot, minlength=starts.size)
+        ndigits = (ends - starts) - ndots - sign[starts]
+        plain[tok_line[(ndots > 1) | (ndigits < 1)]] = False
+
+        letter_pos = np.flatnonzero((b >= 65) & (b <= 90))
+        letter_line = line_of(letter_pos)
+        plain &= np.bincount(letter_line, minlength=n) == np.bincount(tok_line, minlength=n)
+        # With equal counts per line, the k-th letter of a line owns its k-th number:
+        # check the order letter < number < next letter.
+        lsel = plain[letter_line]
+        tsel = plain[tok_line]
+        lp, tp, ll = letter_pos[lsel], starts[tsel], letter_line[lsel]
+        order_bad = tp < lp
+        order_bad[:-1] |= (ll[1:] == ll[:-1]) & (lp[1:] < tp[:-1])
+        plain[ll[order_bad]] = False
+
+        # numbers of plain lines, parsed in one C call
+        keep = np.repeat(plain, np.diff(np.concatenate(([-1], nl)))) & numch
+        buf = np.where(keep, b, 32).astype(np.uint8).tobytes().decode("ascii")
+        values = np.fromstring(buf, sep=" ") if keep.any() else np.zeros(0)  # noqa: NPY201
+        lsel = plain[letter_line]
+        ll = letter_line[lsel]
+        lt = b[letter_pos[lsel]]
+        if values.size != ll.size:        # cannot happen for valid tokens; stay safe
+            plain[:] = False
+            values = np.zeros(0)
+            ll = lt = np.zeros(0, dtype=np.int64)
+        first = np.searchsorted(ll, ll)
+        rank = np.arange(ll.size) - first
+        self.cols: dict[str, np.ndarray] = {}
+        for ch in self.letters:
+            m = lt == ord(ch)
+            rows = ll[m]
+            if np.any(np.bincount(rows, minlength=n) > 1):
+                plain[np.flatnonzero(np.bincount(rows, minlength=n) > 1)] = False
+            col = np.full(n, np.nan)
+            col[rows] = values[m]
+            if ch == "N":
+                plain[rows[rank[m] > 0]] = False
+            self.cols[ch] = col
+        g = self.cols["G"]
+        plain[~np.isnan(g) & ~np.isin(g, (0.0, 1.0, 2.0, 3.0))] = False
+        plain[self.cols["F"] < 0] = False
+        self.plain = plain
+        # end (exclusive) of the plain run containing each line
+        idx = np.arange(n)
+        brk = np.flatnonzero(~plain)
+        nxt_break = np.searchsorted(brk, idx)
+        self.run_end = np.where(nxt_break < brk.size, brk[np.minimum(nxt_break, brk.size - 1)], n)
+
+    # ------------------------------------------------------------------ running
+    def try_run(self, it, pc: int) -> int:
+        """Run the plain run starting at ``pc`` if it is long enough; the new pc."""
+        if pc < self.blocked_until or not self.plain[pc]:
+            return pc
+        end = int(self.run_end[pc])
+        if end - pc < MIN_RUN:
+            self.blocked_until = end
+            return pc
+        s = it.state
+        if s.feed_mode not in (930, 940) or s.motion not in (0, 10, 20, 30, 800):
+            return pc
+        table = self._execute(it, pc, end)
+        if table is None:
+            self.blocked_until = end
+            return pc
+        it.buf.add_chunk(table)
+        it.executed += end - pc
+        return end
+
+    def _execute(self, it, a: int, b: int):
+        s, off = it.state, it.off
+        cols = self.cols
+        g = cols["G"][a:b]
+        k = b - a
+        # modal motion, forward-filled from the state
+        mot = np.where(np.isnan(g), np.nan, g * 10)
+        mot = _ffill(mot, float(s.motion))
+        f = _ffill(cols["F"][a:b], s.feed)
+        words = [cols[c][a:b] for c in "XYZABC"]
+        given = [~np.isnan(w) for w in words]
+        has_axis = given[0] | given[1] | given[2] | given[3] | given[4] | given[5]
+        (i0, i1, n), (lu, lv), ln = PLANES[s.plane]
+        cu, cv, cn = (cols[c.upper()][a:b] for c in (lu, lv, ln))
+        has_ij = ~np.isnan(cu) | ~np.isnan(cv)
+        is_arc = (mot == 20) | (mot == 30)
+        moving = has_axis | (is_arc & has_ij)
+        if np.any(~np.isnan(cn)) or np.any(has_ij & ~is_arc):
+            return None                                   # unused/out-of-plane words: refuse path
+        if np.any(moving & (mot == 800)) or np.any(is_arc & moving & ~has_ij):
+            return None
+        if np.any(is_arc & moving) and (s.arc_absolute
+                                        or it.d.radius_rule is not linuxcnc_radius_check):
+            return None
+        feeding = moving & (mot != 0)
+        inverse_time = s.feed_mode == 930
+        if np.any(feeding & (f <= 0)) or (inverse_time and np.any(feeding & np.isnan(cols["F"][a:b]))):
+            return None
+        u = s.units
+        cur = off.to_program(it.pos, s.coord)
+        prog = np.empty((k + 1, 6))
+        for c in range(6):
+            w = words[c] * (u if c < 3 else DEG)
+            prog[0, c] = cur[c]
+            if s.absolute:
+                prog[1:, c] = _ffill(w, cur[c])
+            else:
+                prog[1:, c] = cur[c] + np.cumsum(np.nan_to_num(w))
+        # segments: the lines that move, from the previous line's position
+        rows = np.flatnonzero(moving)
+        p0 = prog[rows]          # position before line rows[i] (prog index = line index)
+        p1 = prog[rows + 1]
+        kind = np.where(mot[rows] == 0, RAPID, np.where(is_arc[rows], ARC, LINEAR))
+        same = np.all(p0 == p1, axis=1) & (kind != ARC)
+        rows, p0, p1, kind = rows[~same], p0[~same], p1[~same], kind[~same]
+        rot0, rot1 = p0[:, 3:] + _rotary_offset(off, s.coord), p1[:, 3:] + _rotary_offset(off, s.coord)
+        p0, p1 = p0[:, :3], p1[:, :3]
+        m = rows.size
+        t = np.full((m, ROW_WIDTH), np.nan)
+        t[:, 0] = kind
+        t[:, 1:4] = _to_machine(off, s.coord, p0)
+        t[:, 4:7] = _to_machine(off, s.coord, p1)
+        t[:, 14:17] = rot0
+        t[:, 17:20] = rot1
+        t[:, 23] = a + rows + 1
+        t[:, 22] = s.tolerance
+        arcs = np.flatnonzero(kind == ARC)
+        if arcs.size:
+            r_ = rows[arcs]
+            q0, q1 = p0[arcs], p1[arcs]
+            c0 = q0[:, i0] + np.nan_to_num(cu[r_]) * u
+            c1 = q0[:, i1] + np.nan_to_num(cv[r_]) * u
+            r0 = np.hypot(q0[:, i0] - c0, q0[:, i1] - c1)
+            r1 = np.hypot(q1[:, i0] - c0, q1[:, i1] - c1)
+            unit = 1.0 / u
+            tol = 2 * (0.01 if u == MM else 0.001) * math.sqrt(2.0)
+            d = np.abs(r1 - r0) * unit
+            if np.any(r0 == 0) or np.any((d > 100 * tol) | ((d > tol) & (d > 0.001 * r0 * unit))):
+                return None
+            ccw = mot[r_] == 30
+            t0 = np.arctan2(q0[:, i1] - c1, q0[:, i0] - c0)
+            t1 = np.arctan2(q1[:, i1] - c1, q1[:, i0] - c0)
+            two_pi = 2 * math.pi
+            ang = np.where(ccw, np.where(t1 <= t0, t1 + two_pi, t1) - t0,
+                           t0 - np.where(t1 >= t0, t1 - two_pi, t1))
+            cen = q0.copy()
+            cen[:, i0], cen[:, i1] = c0, c1
+            t[arcs, 7:10] = _to_machine(off, s.coord, cen)
+            axis = np.zeros((arcs.size, 3))
+            axis[:, n] = np.where(ccw, 1.0, -1.0)
+            r = off.rotation[s.coord]
+            if r:
+                cth, sth = math.cos(math.radians(r)), math.sin(math.radians(r))
+                ax, ay = axis[:, 0].copy(), axis[:, 1].copy()
+                axis[:, 0], axis[:, 1] = cth * ax - sth * ay, sth * ax + cth * ay
+            t[arcs, 10:13] = axis
+            t[arcs, 13] = ang
+        # feeds: tool-tip length per minute, or degrees per minute for pure rotary moves
+        length = np.linalg.norm(t[:, 4:7] - t[:, 1:4], axis=1)
+        rot_len = np.linalg.norm(rot1 - rot0, axis=1)
+        if arcs.size:
+            length[arcs] = np.hypot(0.5 * (r0 + r1) * ang, q1[:, n] - q0[:, n])
+        if inverse_time:
+            dur = 60.0 / np.where(kind == RAPID, 1.0, f[rows])
+            t[:, 21] = np.where(kind == RAPID, np.nan, dur)
+            fd = np.where(length > 0, length, rot_len) / dur
+        else:
+            fd = f[rows] * np.where(length > 0, u, DEG) / 60.0
+        t[:, 20] = np.where(kind == RAPID, np.nan, fd)
+        # commit the state the run leaves behind
+        it.pos = list(it.pos)
+        if m:
+            it.pos = [float(x) for x in t[-1, 4:7]] + [float(x) for x in rot1[-1]]
+        if any(g.any() for g in given[3:]):
+            it.uses_rotary = True
+        ns = s.copy()
+        ns.motion = int(mot[-1])
+        ns.feed = float(f[-1])
+        it.state = ns
+        return t
+
+
+def _ffill(v: np.ndarray, initial: float) -> np.ndarray:
+    """Forward-fill nan entries, starting from ``initial``."""
+    n = v.size
+    ok = ~np.isnan(v)
+    idx = np.where(ok, np.arange(1, n + 1), 0)
+    np.maximum.accumulate(idx, out=idx)
+    return np.concatenate(([initial], v))[idx]
+
+
+def _rotary_offset(off, cs: int) -> np.ndarray:
+    return np.asarray(off.g5x[cs][3:]) + np.asarray(off.g92[3:])
+
+
+def _to_machine(off, cs: int, p: np.ndarray) -> np.ndarray:
+    """Vectorised :meth:`Offsets.to_machine` for X Y Z rows."""
+    o, g, t = off.g5x[cs], off.g92, off.tlo
+    x = p[:, 0] + g[0]
+    y = p[:, 1] + g[1]
+    r = off.rotation[cs]
+    if r:
+        c, s = math.cos(math.radians(r)), math.sin(math.radians(r))
+        x, y = c * x - s * y, s * x + c * y
+    return np.column_stack((x + o[0] + t[0], y + o[1] + t[1], p[:, 2] + g[2] + o[2] + t[2]))
