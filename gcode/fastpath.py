@@ -113,10 +113,8 @@ class FastPath:
         plain[self.cols["F"] < 0] = False
         self.plain = plain
         # end (exclusive) of the plain run containing each line
-        idx = np.arange(n)
-        brk = np.flatnonzero(~plain)
-        nxt_break = np.searchsorted(brk, idx)
-        self.run_end = np.where(nxt_break < brk.size, brk[np.minimum(nxt_break, brk.size - 1)], n)
+        brk = np.append(np.flatnonzero(~plain), n)
+        self.run_end = brk[np.searchsorted(brk, np.arange(n))]
 
     # ------------------------------------------------------------------ running
     def try_run(self, it, pc: int) -> int:
