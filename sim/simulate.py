@@ -7,8 +7,10 @@ which is what a digital servo does.  Integrators, all on pinocchio's ABA:
 
 - ``midpoint`` (default): explicit midpoint rule, two ABA per step, second
   order.  At 1 kHz it reproduces the held-torque plant (RK4 with sub-steps)
-  to ~1e-7 rad on a 6-axis arm; semi-implicit Euler (one ABA) overstated the
-  tracking error itself 5x and let the free UR5's energy drift 15 J in 10 s.
+  to ~1e-7 rad on a 6-axis arm.
+- ``euler``: semi-implicit Euler, one ABA per step, first order: ~1.6x faster,
+  but at 1 kHz it overstates a computed-torque tracking error ~5x and lets the
+  free UR5's energy drift ~15 J in 10 s.  For quick looks at long programs.
 - ``rk4``: classic Runge-Kutta, four ABA per step, for accuracy checks.
 """
 from __future__ import annotations
@@ -20,7 +22,7 @@ import numpy as np
 from planner.trajectory import Trajectory
 from sim.plant import Plant
 
-INTEGRATORS = ("midpoint", "rk4")
+INTEGRATORS = ("midpoint", "euler", "rk4")
 DIVERGENCE_CHECK = 64  # periods between checks that the state is still finite
 
 
@@ -67,39 +69,49 @@ def reference(trajectory: Trajectory, t: np.ndarray) -> tuple[np.ndarray, np.nda
     return q, qd, qdd
 
 
-def _midpoint(model, data, dt, plant):
+def _acceleration(plant: Plant, data):
+    """θ̈ = ABA(θ, θ̇, τ - τ_f): the plant's forward dynamics, friction included when it has any."""
     import pinocchio as pin
 
-    aba = pin.aba
-    friction = plant.friction if plant.has_friction else (lambda qd: 0.0)
+    aba, model = pin.aba, plant.model
+    if not plant.has_friction:
+        return lambda q, qd, tau: aba(model, data, q, qd, tau)
+    friction = plant.friction
+    return lambda q, qd, tau: aba(model, data, q, qd, tau - friction(qd))
+
+
+def _euler(f, dt):
+    def step(q, qd, tau):
+        qd = qd + dt * f(q, qd, tau)
+        return q + dt * qd, qd
+    return step
+
+
+def _midpoint(f, dt):
     half = 0.5 * dt
 
     def step(q, qd, tau):
-        vm = qd + half * aba(model, data, q, qd, tau - friction(qd))
-        return q + dt * vm, qd + dt * aba(model, data, q + half * qd, vm, tau - friction(vm))
+        vm = qd + half * f(q, qd, tau)
+        return q + dt * vm, qd + dt * f(q + half * qd, vm, tau)
     return step
 
 
-def _rk4(model, data, dt, plant):
-    import pinocchio as pin
-
-    aba = pin.aba
-    friction = plant.friction if plant.has_friction else (lambda qd: 0.0)
-
-    def f(q, qd, tau):
-        return aba(model, data, q, qd, tau - friction(qd))
+def _rk4(f, dt):
+    half, sixth = 0.5 * dt, dt / 6.0
 
     def step(q, qd, tau):
-        k1q, k1v = qd, f(q, qd, tau)
-        k2q = qd + 0.5 * dt * k1v
-        k2v = f(q + 0.5 * dt * k1q, k2q, tau)
-        k3q = qd + 0.5 * dt * k2v
-        k3v = f(q + 0.5 * dt * k2q, k3q, tau)
+        k1v = f(q, qd, tau)
+        k2q = qd + half * k1v
+        k2v = f(q + half * qd, k2q, tau)
+        k3q = qd + half * k2v
+        k3v = f(q + half * k2q, k3q, tau)
         k4q = qd + dt * k3v
         k4v = f(q + dt * k3q, k4q, tau)
-        return (q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q),
-                qd + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v))
+        return q + sixth * (qd + 2 * k2q + 2 * k3q + k4q), qd + sixth * (k1v + 2 * k2v + 2 * k3v + k4v)
     return step
+
+
+INTEGRATOR_STEPS = {"midpoint": _midpoint, "euler": _euler, "rk4": _rk4}
 
 
 def _stepper(plant: Plant, data, dt: float, integrator: str, substeps: int):
@@ -108,7 +120,7 @@ def _stepper(plant: Plant, data, dt: float, integrator: str, substeps: int):
     if substeps < 1:
         raise ValueError("substeps must be >= 1")
     h = dt / substeps
-    one = {"midpoint": _midpoint, "rk4": _rk4}[integrator](plant.model, data, h, plant)
+    one = INTEGRATOR_STEPS[integrator](_acceleration(plant, data), h)
     if substeps == 1:
         return one
 
