@@ -54,8 +54,9 @@ def spinner(inertia=0.5):
 
 
 # Stated bounds on |E(t) - E(0)| over 10 s of free fall of the UR5 at 1 kHz, τ = 0, no friction.
-# The arm swings through ~72 J of potential energy; measured drift: rk4 6e-5 J, midpoint 0.065 J.
-ENERGY_DRIFT_BOUND = {"rk4": 2e-4, "midpoint": 0.15}
+# The arm swings through ~72 J of potential energy; measured drift: rk4 6e-5 J, midpoint 0.065 J,
+# semi-implicit Euler 15 J (first order: the reason it is not the default).
+ENERGY_DRIFT_BOUND = {"rk4": 2e-4, "midpoint": 0.15, "euler": 20.0}
 
 
 def free_fall(integrator, rate):
