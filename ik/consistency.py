@@ -62,11 +62,13 @@ def check_limits(q: np.ndarray, limits: JointLimits, names, revolute: np.ndarray
         raise PointError(i, limit_message(q[i], limits, names, revolute))
 
 
-def check_jumps(q: np.ndarray, predicted: np.ndarray, names, factor: float = 3.0, floor: float = 0.05) -> None:
+def check_jumps(q: np.ndarray, predicted: np.ndarray, sigma_min: np.ndarray, names,
+                factor: float = 3.0, floor: float = 0.05) -> None:
     """PointError where a joint moves much more than the tool motion explains.
 
     ``predicted`` (k-1, n) is the first-order joint step J⁺Δx of each step (the larger of the
-    two ends); a joint step beyond ``factor`` times it plus ``floor`` is a jump.
+    two ends); a joint step beyond ``factor`` times it plus ``floor`` is a jump: the branch
+    kept from home flips there, which happens where the path crosses a singularity.
     """
     if len(q) < 2:
         return
@@ -75,6 +77,8 @@ def check_jumps(q: np.ndarray, predicted: np.ndarray, names, factor: float = 3.0
     bad = dq > bound
     if bad.any():
         i, j = (int(x) for x in np.argwhere(bad)[0])
+        lo, hi = max(i - 2, 0), min(i + 3, len(q))
         raise PointError(i + 1, f"joint {names[j]} jumps by {dq[i, j]:.4g} between consecutive via points "
-                                f"where the tool motion explains {abs(predicted[i, j]):.3g} "
-                                f"(a configuration flip through a singularity)")
+                                f"where the tool motion explains {abs(predicted[i, j]):.3g}: the path crosses a "
+                                f"singularity here (smallest singular value of the Jacobian nearby "
+                                f"{sigma_min[lo:hi].min():.3g}), and its IK branch would have to flip")

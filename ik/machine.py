@@ -141,7 +141,7 @@ class Machine:
             V = np.concatenate([via.tangent, self.kin.angular_rate(via.rotary, via.rotary_rate)], axis=1)
             dq_ds, sigma = joint_rates(J, V[:, list(self.kin.task_rows)]) if k else (np.zeros((0, self.kin.n)), np.zeros(0))
             if not self.kin.never_singular:  # a unique, everywhere-regular IK cannot flip
-                check_jumps(q, self._predicted_steps(J, T_work), self.joint_names)
+                check_jumps(q, self._predicted_steps(J, T_work), sigma, self.joint_names)
         except PointError as e:
             raise IKError(int(via.line[e.index]), f"{self.name}: {e.message}") from None
         if self.kin.never_singular:

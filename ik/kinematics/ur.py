@@ -72,9 +72,12 @@ class Kinematics(ClosedForm):
             R16 = np.swapaxes(R01, 1, 2) @ R
             regular = np.abs(s5) > _SINGULAR
             s5r = np.where(regular, s5, 1.0)
-            q6 = np.where(regular, np.arctan2(-R16[:, 2, 1] / s5r, R16[:, 2, 0] / s5r), 0.0)
+            q6 = _fill_forward(np.where(regular, np.arctan2(-R16[:, 2, 1] / s5r, R16[:, 2, 0] / s5r), np.nan))
+            # on the wrist singularity (z6 parallel to z4) only q4 + q6 or q4 - q6 is fixed:
+            # keep the previous point's q6 and take phi from R16 = Rz(phi -+ q6) Ry(-q5)
+            c5s = np.sign(np.cos(q5))
             phi = np.where(regular, np.arctan2(-R16[:, 1, 2] / s5r, -R16[:, 0, 2] / s5r),
-                           np.arctan2(R16[:, 1, 0] * np.cos(q5), R16[:, 0, 0] * np.cos(q5)))
+                           np.arctan2(c5s * R16[:, 1, 0], c5s * R16[:, 0, 0]) - c5s * q6)
             # o4 in frame 1: back from p6 along z6 (d6) and z4 = (sin phi, -cos phi, 0) (d5)
             p14 = np.einsum("kji,kj->ki", R01, p6 - np.array([0.0, 0.0, self.d1])) - self.d6 * R16[:, :, 2]
             x = p14[:, 0] - self.d5 * np.sin(phi)
@@ -93,3 +96,12 @@ class Kinematics(ClosedForm):
         wrist = (np.sin(q[:, 4]) < 0).astype(int)
         elbow = (np.sin(q[:, 2]) < 0).astype(int)
         return 4 * shoulder + 2 * wrist + elbow
+
+
+def _fill_forward(x: np.ndarray) -> np.ndarray:
+    """nan entries replaced by the last finite one before them (0 before the first)."""
+    ok = ~np.isnan(x)
+    if ok.all():
+        return x
+    idx = np.maximum.accumulate(np.where(ok, np.arange(len(x)), -1))
+    return np.where(idx >= 0, x[np.maximum(idx, 0)], 0.0)

@@ -134,3 +134,44 @@ def test_inverse_dynamics_holds_the_arm_against_gravity(ur5):
     assert tau[1] == pytest.approx(holding, rel=1e-9)
     assert tau[0] == pytest.approx(0.0, abs=1e-9)  # the base axis is vertical
     assert abs(tau[1]) > 50  # a real load: 8.4 kg at 0.2 m and more
+
+
+def test_a_path_through_the_wrist_singularity_is_reported_at_its_line(ur5):
+    """Poses from a joint path where wrist 2 passes through 0 (z6 parallel to z4)."""
+    k = 41
+    q = np.tile(ur5.home, (k, 1))
+    q[:, 4] = np.linspace(0.3, -0.3, k)
+    q[:, 3] += np.linspace(0.0, 0.2, k)
+    T = ur5.tool_pose(q)
+    lines = np.arange(200, 200 + k)
+    with pytest.raises(ik.IKError) as e:
+        ur5.solve(via_points(T[:, :3, 3], rotary=rotary_words(T[:, :3, :3], ur5.spec.tool_orientation), line=lines))
+    assert e.value.line in (lines[20], lines[21])  # q5 = 0 at index 20
+    assert "singularity" in str(e.value)
+    # the half before the singularity is fine and approaches it: sigma_min falls towards 0
+    jp = ur5.solve(via_points(T[:18, :3, 3], rotary=rotary_words(T[:18, :3, :3], ur5.spec.tool_orientation)))
+    assert np.all(np.diff(jp.sigma_min) < 0) and jp.sigma_min[-1] < 0.2 * jp.sigma_min[0]  # q5: 0.3 -> 0.045
+
+
+@pytest.mark.parametrize("config", ik.load_machine("ur5").kin.branch_names)
+def test_every_config_reaches_the_work_centre(config):
+    m = ik.load_machine("ur5", config=config)
+    p = np.array([0.06, 0.06, 0.01])
+    jp = m.solve(via_points(p))
+    assert np.linalg.norm(m.tool_position(jp.q)[0] - p) < 1e-9
+    assert m.kin.branch_names[m.kin.branch_of(jp.q)[0]] == config
+
+
+def test_a_user_urdf_with_numerical_ik_agrees_with_the_closed_form(tmp_path, ur5):
+    """The same UR5 URDF as a user's machine (kinematics = "urdf": damped least squares)."""
+    src = (ik.registry.DATA / "ur5.toml").read_text()
+    src = src.replace('kinematics = "ur"', 'kinematics = "urdf"').replace('urdf = "ur5.urdf"', f'urdf = "{ur5.urdf}"')
+    src = src[:src.index("[geometry]")] + src[src.index("[tool]"):]
+    f = tmp_path / "my_arm.toml"
+    f.write_text(src)
+    user = ik.load_machine(f, tool="0,0,0.12")
+    closed = ik.load_machine("ur5", tool="0,0,0.12")
+    pts = line_path([0.0, 0.0, 0.0], [0.12, 0.12, 0.02], 40)
+    a, b = user.solve(via_points(pts)), closed.solve(via_points(pts))
+    np.testing.assert_allclose(a.q, b.q, atol=1e-8)
+    assert np.abs(user.tool_position(a.q) - pts).max() < 1e-9
