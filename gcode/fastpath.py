@@ -19,7 +19,6 @@ import numpy as np
 
 from .arcs import linuxcnc_radius_check
 from .modal import MM, PLANES
-from .segments import ROW_WIDTH
 from .toolpath import ARC, LINEAR, RAPID
 
 MIN_RUN = 8
@@ -43,76 +42,74 @@ class FastPath:
     def __init__(self, lines: list[str], interp):
         self.n = n = len(lines)
         self.blocked_until = -1
-        extra = "E" if interp.d.flag_words else ""
-        self.letters = _LETTERS + extra
-        allowed = _NUMCH | _SPACE | _table(self.letters)
+        self.letters = _LETTERS + ("E" if interp.d.flag_words else "")
+        self.plain = np.zeros(n, dtype=bool)
+        self.run_end = np.zeros(n, dtype=np.int64)
         text = "\n".join(lines).upper() + "\n"
         b = np.frombuffer(text.encode("ascii", "replace"), np.uint8)
-        nl = np.flatnonzero(b == 10)
-        if nl.size != n:      # a line break str.splitlines knows but "\n" does not: stay slow
-            self.plain = np.zeros(n, dtype=bool)
-            self.run_end = np.zeros(n, dtype=np.int64)
+        isnum = _NUMCH[b]
+        # marks: every letter, newline or stray character; a number belongs to the mark before it
+        marks = np.flatnonzero(~isnum & ~_SPACE[b])
+        mk = b[marks]
+        is_nl = mk == 10
+        if int(is_nl.sum()) != n:   # a line break str.splitlines knows but "\n" does not: stay slow
             return
-        line_of = lambda pos: np.searchsorted(nl, pos)  # noqa: E731
-        plain = np.ones(n, dtype=bool)
-        bad = np.flatnonzero(~allowed[b] & (b != 10))
-        plain[line_of(bad)] = False
-
-        numch = _NUMCH[b]
-        prev = np.concatenate(([False], numch[:-1]))
-        nxt = np.concatenate((numch[1:], [False]))
-        starts = np.flatnonzero(numch & ~prev)
-        ends = np.flatnonzero(numch & ~nxt) + 1
-        sign = (b == 43) | (b == 45)
-        plain[line_of(np.flatnonzero(sign & prev))] = False          # sign inside a number
-        tok_line = line_of(starts)
+        mark_line = np.cumsum(is_nl) - is_nl        # line of each mark (a newline ends its line)
+        plain = np.ones(n + 1, dtype=bool)
+        plain[mark_line[~_table(self.letters + "\n")[mk]]] = False      # a word this path skips
+        d = np.diff(isnum.view(np.int8))
+        starts = np.flatnonzero(d == 1) + 1
+        ends = np.flatnonzero(d == -1) + 1
+        if isnum[0]:
+            starts = np.concatenate(([0], starts))
+        owner = np.searchsorted(marks, starts) - 1              # mark before each number
+        lone = owner < 0
+        owner[lone] = 0
+        tok_line = np.where(lone, 0, mark_line[owner] + is_nl[owner])
+        plain[tok_line[lone | is_nl[owner]]] = False             # a number after no letter
+        count = np.bincount(owner[~lone], minlength=marks.size)
+        plain[mark_line[~is_nl & (count != 1)]] = False          # a letter with 0 or 2+ numbers
+        # numbers: sign only first, at most one dot, at least one digit
+        signs = np.flatnonzero((b == 45) | (b == 43))
+        si = np.searchsorted(starts, signs, side="right") - 1
+        plain[tok_line[si[starts[si] != signs]]] = False
         dots = np.flatnonzero(b == 46)
-        tok_of_dot = np.searchsorted(starts, dots, side="right") - 1
-        ndots = np.bincount(tok_of_dot, minlength=starts.size)
-        ndigits = (ends - starts) - ndots - sign[starts]
-        plain[tok_line[(ndots > 1) | (ndigits < 1)]] = False
-
-        letter_pos = np.flatnonzero((b >= 65) & (b <= 90))
-        letter_line = line_of(letter_pos)
-        plain &= np.bincount(letter_line, minlength=n) == np.bincount(tok_line, minlength=n)
-        # With equal counts per line, the k-th letter of a line owns its k-th number:
-        # check the order letter < number < next letter.
-        lsel = plain[letter_line]
-        tsel = plain[tok_line]
-        lp, tp, ll = letter_pos[lsel], starts[tsel], letter_line[lsel]
-        order_bad = tp < lp
-        order_bad[:-1] |= (ll[1:] == ll[:-1]) & (lp[1:] < tp[:-1])
-        plain[ll[order_bad]] = False
-
-        # numbers of plain lines, parsed in one C call
-        keep = np.repeat(plain, np.diff(np.concatenate(([-1], nl)))) & numch
-        buf = np.where(keep, b, 32).astype(np.uint8).tobytes().decode("ascii")
-        values = np.fromstring(buf, sep=" ") if keep.any() else np.zeros(0)  # noqa: NPY201
-        lsel = plain[letter_line]
-        ll = letter_line[lsel]
-        lt = b[letter_pos[lsel]]
-        if values.size != ll.size:        # cannot happen for valid tokens; stay safe
-            plain[:] = False
-            values = np.zeros(0)
-            ll = lt = np.zeros(0, dtype=np.int64)
-        first = np.searchsorted(ll, ll)
-        rank = np.arange(ll.size) - first
+        di = np.searchsorted(starts, dots, side="right") - 1
+        ndots = np.bincount(di, minlength=starts.size)
+        lead = (b[starts] == 45) | (b[starts] == 43)
+        plain[tok_line[(ndots > 1) | ((ends - starts) - ndots - lead < 1)]] = False
+        plain = plain[:n]
+        # values of the numbers of plain lines, parsed in one C call
+        keep = plain[tok_line]
+        if not keep.any():
+            return
+        buf = np.where(isnum, b, np.uint8(32))
+        for s0, e0 in zip(starts[~keep], ends[~keep]):          # few: blank other lines' numbers
+            buf[s0:e0] = 32
+        values = np.fromstring(buf.tobytes().decode("ascii"), sep=" ")  # noqa: NPY201
+        word = mk[owner[keep]]
+        rows = tok_line[keep]
+        if values.size != rows.size:      # cannot happen for checked numbers; stay safe
+            return
+        new_line = np.flatnonzero(np.diff(rows)) + 1
+        group_start = np.zeros(rows.size, dtype=np.int64)
+        group_start[new_line] = new_line
+        rank = np.arange(rows.size) - np.maximum.accumulate(group_start)
         self.cols: dict[str, np.ndarray] = {}
         for ch in self.letters:
-            m = lt == ord(ch)
-            rows = ll[m]
-            if np.any(np.bincount(rows, minlength=n) > 1):
-                plain[np.flatnonzero(np.bincount(rows, minlength=n) > 1)] = False
+            m = word == ord(ch)
+            r = rows[m]
+            twice = np.bincount(r, minlength=n) > 1
+            plain[twice] = False                                  # one word of a letter per line
             col = np.full(n, np.nan)
-            col[rows] = values[m]
+            col[r] = values[m]
             if ch == "N":
-                plain[rows[rank[m] > 0]] = False
+                plain[r[rank[m] > 0]] = False                     # N only first
             self.cols[ch] = col
         g = self.cols["G"]
         plain[~np.isnan(g) & ~np.isin(g, (0.0, 1.0, 2.0, 3.0))] = False
         plain[self.cols["F"] < 0] = False
         self.plain = plain
-        # end (exclusive) of the plain run containing each line
         brk = np.append(np.flatnonzero(~plain), n)
         self.run_end = brk[np.searchsorted(brk, np.arange(n))]
 
@@ -128,11 +125,11 @@ class FastPath:
         s = it.state
         if s.feed_mode not in (930, 940) or s.motion not in (0, 10, 20, 30, 800):
             return pc
-        table = self._execute(it, pc, end)
-        if table is None:
+        cols = self._execute(it, pc, end)
+        if cols is None:
             self.blocked_until = end
             return pc
-        it.buf.add_chunk(table)
+        it.buf.add_columns(cols)
         it.executed += end - pc
         return end
 
@@ -184,14 +181,12 @@ class FastPath:
         rot0, rot1 = p0[:, 3:] + _rotary_offset(off, s.coord), p1[:, 3:] + _rotary_offset(off, s.coord)
         p0, p1 = p0[:, :3], p1[:, :3]
         m = rows.size
-        t = np.full((m, ROW_WIDTH), np.nan)
-        t[:, 0] = kind
-        t[:, 1:4] = _to_machine(off, s.coord, p0)
-        t[:, 4:7] = _to_machine(off, s.coord, p1)
-        t[:, 14:17] = rot0
-        t[:, 17:20] = rot1
-        t[:, 23] = a + rows + 1
-        t[:, 22] = s.tolerance
+        start = _to_machine(off, s.coord, p0)
+        end = _to_machine(off, s.coord, p1)
+        center = np.full((m, 3), np.nan)
+        axis = np.full((m, 3), np.nan)
+        angle = np.full(m, np.nan)
+        duration = np.full(m, np.nan)
         arcs = np.flatnonzero(kind == ARC)
         if arcs.size:
             r_ = rows[arcs]
@@ -213,39 +208,42 @@ class FastPath:
                            t0 - np.where(t1 >= t0, t1 - two_pi, t1))
             cen = q0.copy()
             cen[:, i0], cen[:, i1] = c0, c1
-            t[arcs, 7:10] = _to_machine(off, s.coord, cen)
-            axis = np.zeros((arcs.size, 3))
-            axis[:, n] = np.where(ccw, 1.0, -1.0)
+            center[arcs] = _to_machine(off, s.coord, cen)
+            ax = np.zeros((arcs.size, 3))
+            ax[:, n] = np.where(ccw, 1.0, -1.0)
             r = off.rotation[s.coord]
             if r:
                 cth, sth = math.cos(math.radians(r)), math.sin(math.radians(r))
-                ax, ay = axis[:, 0].copy(), axis[:, 1].copy()
-                axis[:, 0], axis[:, 1] = cth * ax - sth * ay, sth * ax + cth * ay
-            t[arcs, 10:13] = axis
-            t[arcs, 13] = ang
+                x0, y0 = ax[:, 0].copy(), ax[:, 1].copy()
+                ax[:, 0], ax[:, 1] = cth * x0 - sth * y0, sth * x0 + cth * y0
+            axis[arcs] = ax
+            angle[arcs] = ang
         # feeds: tool-tip length per minute, or degrees per minute for pure rotary moves
-        length = np.linalg.norm(t[:, 4:7] - t[:, 1:4], axis=1)
+        length = np.sqrt(np.einsum("ij,ij->i", end - start, end - start))
         rot_len = np.linalg.norm(rot1 - rot0, axis=1)
         if arcs.size:
             length[arcs] = np.hypot(0.5 * (r0 + r1) * ang, q1[:, n] - q0[:, n])
         if inverse_time:
             dur = 60.0 / np.where(kind == RAPID, 1.0, f[rows])
-            t[:, 21] = np.where(kind == RAPID, np.nan, dur)
+            duration = np.where(kind == RAPID, np.nan, dur)
             fd = np.where(length > 0, length, rot_len) / dur
         else:
             fd = f[rows] * np.where(length > 0, u, DEG) / 60.0
-        t[:, 20] = np.where(kind == RAPID, np.nan, fd)
+        feed = np.where(kind == RAPID, np.nan, fd)
         # commit the state the run leaves behind
         it.pos = list(it.pos)
         if m:
-            it.pos = [float(x) for x in t[-1, 4:7]] + [float(x) for x in rot1[-1]]
+            it.pos = [float(x) for x in end[-1]] + [float(x) for x in rot1[-1]]
         if any(g.any() for g in given[3:]):
             it.uses_rotary = True
         ns = s.copy()
         ns.motion = int(mot[-1])
         ns.feed = float(f[-1])
         it.state = ns
-        return t
+        return {"kind": kind.astype(np.int8), "start": start, "end": end, "center": center,
+                "axis": axis, "angle": angle, "rotary_start": rot0, "rotary_end": rot1,
+                "feed": feed, "duration": duration, "tolerance": np.full(m, s.tolerance),
+                "line": (a + rows + 1).astype(np.int32)}
 
 
 def _ffill(v: np.ndarray, initial: float) -> np.ndarray:

@@ -9,6 +9,7 @@ parameter assignments only if nothing failed.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 from . import arcs, cycles
@@ -29,6 +30,7 @@ AXES = "xyzabc"
 LINEAR_AXES = "xyz"
 UVW = "uvw"
 MAX_CALL_DEPTH = 100
+_OWORD_START = re.compile(r"^[ \t]*(?:/[ \t]*)?(?:n[ \t]*[0-9.]+[ \t]*)?o", re.I | re.M)
 SUPPORTED_MOTION = {0, 10, 20, 30, 800} | set(CYCLES)
 
 
@@ -98,12 +100,10 @@ class Interpreter:
         lines = self.lines
         owords = {}
         if self.d.programming:
-            for i, raw in enumerate(lines):
-                s = raw.lstrip()
-                if s[:1] in "oO" or (s[:1] in "nN" and "o" in s.lower()):
-                    b = self.block(i)
-                    if b.oword is not None:
-                        owords[i] = b.oword
+            for i in self._oword_lines():
+                b = self.block(i)
+                if b.oword is not None:
+                    owords[i] = b.oword
         try:
             flow = ControlFlow(owords) if owords else None
         except LineError as e:
@@ -141,6 +141,18 @@ class Interpreter:
             pc += 1
         if frames and not self.ended:
             raise self.error("program ended inside a subroutine", n)
+
+    def _oword_lines(self) -> list[int]:
+        """Indices of lines that may start with an O-word (found by one regex over the text)."""
+        text = "\n".join(self.lines)
+        if "o" not in text and "O" not in text:
+            return []
+        out, line, last = [], 0, 0
+        for m in _OWORD_START.finditer(text):
+            line += text.count("\n", last, m.start())
+            last = m.start()
+            out.append(line)
+        return out
 
     # ------------------------------------------------------------ control flow
     def _control(self, flow: ControlFlow, frames: list[_Frame], pc: int, o) -> int:

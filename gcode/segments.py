@@ -6,42 +6,57 @@ import numpy as np
 
 from .toolpath import Toolpath
 
-# row layout: kind, start(3), end(3), center(3), axis(3), angle, rot0(3), rot1(3),
-#             feed, duration, tolerance, line
+# row layout of the block interpreter: kind, start(3), end(3), center(3), axis(3), angle,
+#                                      rot0(3), rot1(3), feed, duration, tolerance, line
 ROW_WIDTH = 24
 NAN = float("nan")
 NAN3 = (NAN, NAN, NAN)
+FIELDS = ("kind", "start", "end", "center", "axis", "angle", "rotary_start", "rotary_end",
+          "feed", "duration", "tolerance", "line")
+_SLICES = ((0, 1), (1, 4), (4, 7), (7, 10), (10, 13), (13, 14), (14, 17), (17, 20),
+           (20, 21), (21, 22), (22, 23), (23, 24))
 
 
 class SegmentBuffer:
     def __init__(self) -> None:
         self.rows: list[tuple] = []
-        self.chunks: list[np.ndarray] = []
+        self.chunks: list[dict[str, np.ndarray]] = []
+        self.count = 0
 
     def __len__(self) -> int:
-        return len(self.rows) + sum(c.shape[0] for c in self.chunks)
+        return self.count + len(self.rows)
 
     def extend_rows(self, rows: list[tuple]) -> None:
         self.rows.extend(rows)
 
-    def add_chunk(self, table: np.ndarray) -> None:
-        """Append rows given as an (n, 24) float table in the row layout."""
+    def add_columns(self, cols: dict[str, np.ndarray]) -> None:
+        """Append rows given column-wise (the :class:`Toolpath` fields)."""
         self._flush()
-        if table.shape[0]:
-            self.chunks.append(table)
+        n = cols["kind"].shape[0]
+        if n:
+            self.chunks.append(cols)
+            self.count += n
 
     def _flush(self) -> None:
         if self.rows:
-            self.chunks.append(np.asarray(self.rows, dtype=float).reshape(-1, ROW_WIDTH))
+            t = np.asarray(self.rows, dtype=float).reshape(-1, ROW_WIDTH)
+            cols = {}
+            for name, (a, b) in zip(FIELDS, _SLICES):
+                cols[name] = t[:, a] if b == a + 1 else np.ascontiguousarray(t[:, a:b])
+            self.chunks.append(cols)
+            self.count += t.shape[0]
             self.rows = []
 
     def toolpath(self) -> Toolpath:
         self._flush()
-        t = np.concatenate(self.chunks) if self.chunks else np.zeros((0, ROW_WIDTH))
-        self.chunks = [t]
-        return Toolpath(
-            kind=t[:, 0].astype(np.int8), start=t[:, 1:4].copy(), end=t[:, 4:7].copy(),
-            center=t[:, 7:10].copy(), axis=t[:, 10:13].copy(), angle=t[:, 13].copy(),
-            rotary_start=t[:, 14:17].copy(), rotary_end=t[:, 17:20].copy(),
-            feed=t[:, 20].copy(), duration=t[:, 21].copy(), tolerance=t[:, 22].copy(),
-            line=t[:, 23].astype(np.int32))
+        if len(self.chunks) == 1:
+            c = self.chunks[0]
+        elif self.chunks:
+            c = {k: np.concatenate([ch[k] for ch in self.chunks]) for k in FIELDS}
+        else:
+            c = {k: np.zeros((0, 3) if k in ("start", "end", "center", "axis", "rotary_start",
+                                             "rotary_end") else 0) for k in FIELDS}
+        self.chunks = [c]
+        return Toolpath(**{k: (c[k].astype(np.int8) if k == "kind" else
+                               c[k].astype(np.int32) if k == "line" else
+                               np.ascontiguousarray(c[k], dtype=float)) for k in FIELDS})
