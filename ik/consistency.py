@@ -31,7 +31,11 @@ def unwrap(q: np.ndarray, revolute: np.ndarray, seed: np.ndarray, limits: JointL
     inside = (cand >= lo - 1e-9) & (cand <= hi + 1e-9)
     cost = np.abs(cand - seed[revolute]) + np.where(inside, 0.0, 1e3)
     r[0] = cand[np.argmin(cost, axis=0), np.arange(r.shape[1])]
-    q[:, revolute] = np.unwrap(r, axis=0)
+    step = np.diff(r, axis=0)
+    step -= TWO_PI * np.round(step / TWO_PI)
+    continuous = r[0] + np.cumsum(step, axis=0)
+    r[1:] += TWO_PI * np.round((continuous - r[1:]) / TWO_PI)  # whole turns only: values stay exact
+    q[:, revolute] = r
     return q
 
 

@@ -52,36 +52,36 @@ class Kinematics(ClosedForm):
         return np.concatenate([R @ J[:, :3], R @ J[:, 3:]], axis=1)
 
     def branch(self, T: np.ndarray, b: int) -> np.ndarray:
-        """(k, 6) solutions on branch b, nan where the pose has none on it."""
+        """(k, 6) solutions on branch b, nan where the pose has none on it (elementwise, no batched matmuls)."""
         shoulder, wrist, elbow = (b >> 2) & 1, (b >> 1) & 1, b & 1
-        T = self.dh_T_base @ T
-        R, p6 = T[:, :3, :3], T[:, :3, 3]
-        z6 = R[:, :, 2]
-        p5 = p6 - self.d6 * z6
-        r = np.hypot(p5[:, 0], p5[:, 1])
+        if not np.array_equal(self.dh_T_base, np.eye(4)):
+            T = self.dh_T_base @ T
+        R = T[:, :3, :3]
+        px, py, pz = T[:, 0, 3], T[:, 1, 3], T[:, 2, 3]
         with np.errstate(invalid="ignore", divide="ignore"):
-            asn = np.arcsin(self.d4 / r)
-            q1 = np.arctan2(p5[:, 1], p5[:, 0]) + (np.pi - asn if shoulder else asn)
+            p5x, p5y = px - self.d6 * R[:, 0, 2], py - self.d6 * R[:, 1, 2]
+            asn = np.arcsin(self.d4 / np.hypot(p5x, p5y))
+            q1 = np.arctan2(p5y, p5x) + (np.pi - asn if shoulder else asn)
             s1, c1 = np.sin(q1), np.cos(q1)
-            c5 = (p6[:, 0] * s1 - p6[:, 1] * c1 - self.d4) / self.d6
+            c5 = (px * s1 - py * c1 - self.d4) / self.d6
             q5 = np.arccos(np.clip(c5, -1.0, 1.0)) * (-1.0 if wrist else 1.0)
             q5 = np.where(np.abs(c5) > 1.0 + 1e-12, np.nan, q5)
             s5 = np.sin(q5)
-            # R16 = R01^T R06 with R01 = Rz(q1) Rx(pi/2)
-            R01 = rot(2, q1) @ rot(0, np.pi / 2)
-            R16 = np.swapaxes(R01, 1, 2) @ R
+            # R16 = R01^T R06, R01 = Rz(q1) Rx(pi/2): its rows are (c1, s1, 0), (0, 0, 1), (s1, -c1, 0)
+            r16 = lambda i, j: (c1 * R[:, 0, j] + s1 * R[:, 1, j]) if i == 0 else (  # noqa: E731
+                R[:, 2, j] if i == 1 else s1 * R[:, 0, j] - c1 * R[:, 1, j])
             regular = np.abs(s5) > _SINGULAR
             s5r = np.where(regular, s5, 1.0)
-            q6 = _fill_forward(np.where(regular, np.arctan2(-R16[:, 2, 1] / s5r, R16[:, 2, 0] / s5r), np.nan))
+            q6 = _fill_forward(np.where(regular, np.arctan2(-r16(2, 1) / s5r, r16(2, 0) / s5r), np.nan))
             # on the wrist singularity (z6 parallel to z4) only q4 + q6 or q4 - q6 is fixed:
             # keep the previous point's q6 and take phi from R16 = Rz(phi -+ q6) Ry(-q5)
             c5s = np.sign(np.cos(q5))
-            phi = np.where(regular, np.arctan2(-R16[:, 1, 2] / s5r, -R16[:, 0, 2] / s5r),
-                           np.arctan2(c5s * R16[:, 1, 0], c5s * R16[:, 0, 0]) - c5s * q6)
+            r02, r12 = r16(0, 2), r16(1, 2)
+            phi = np.where(regular, np.arctan2(-r12 / s5r, -r02 / s5r),
+                           np.arctan2(c5s * r16(1, 0), c5s * r16(0, 0)) - c5s * q6)
             # o4 in frame 1: back from p6 along z6 (d6) and z4 = (sin phi, -cos phi, 0) (d5)
-            p14 = np.einsum("kji,kj->ki", R01, p6 - np.array([0.0, 0.0, self.d1])) - self.d6 * R16[:, :, 2]
-            x = p14[:, 0] - self.d5 * np.sin(phi)
-            y = p14[:, 1] + self.d5 * np.cos(phi)
+            x = c1 * px + s1 * py - self.d6 * r02 - self.d5 * np.sin(phi)
+            y = pz - self.d1 - self.d6 * r12 + self.d5 * np.cos(phi)
             q2, q3 = two_link_ik(x, y, self.a2, self.a3, -1.0 if elbow else 1.0)
             q4 = phi - q2 - q3
         q = np.stack([q1, q2, q3, q4, q5, q6], axis=1)

@@ -41,17 +41,28 @@ class Kinematics(BaseKinematics):
 
 
 def dls_path(frame, T: np.ndarray, seed: np.ndarray, redundant: bool = False) -> np.ndarray:
-    """q (k, n) for tool_frame poses T (k, 4, 4), each warm-started from the previous solution."""
+    """q (k, n) for tool_frame poses T (k, 4, 4), each warm-started from the previous solutions.
+
+    The start of each point (non-redundant arms) is the quadratic extrapolation of the last three solutions over
+    the path parameter (arc length plus 0.1 m per radian of tool rotation), which on smooth
+    stretches is already within the tolerance; otherwise chord steps with the last damped
+    pseudo-inverse follow, and a fresh Jacobian (damped Gauss-Newton on log6) whenever a
+    step fails to shrink the error a hundredfold.
+    """
     import pinocchio as pin
 
     model, data, fid = frame.model, frame.data, frame.frame_id
-    q = np.array(seed, dtype=float)
+    s = np.concatenate([[0.0], np.cumsum(_path_steps(T))])
     out = np.empty((len(T), model.nq))
+    solver = _Solver(pin, model, data, fid)
+    q = np.array(seed, dtype=float)
     for i, Ti in enumerate(T):
-        target = pin.SE3(Ti[:3, :3].copy(), Ti[:3, 3].copy())
-        if redundant:
-            q = _null_space_step(frame, q, seed)
-        q = dls_point(model, data, fid, target, q)
+        target = pin.SE3(Ti)
+        if redundant:  # (extrapolating would also extrapolate the null-space pull, and run away)
+            q = solver.null_space_step(q, seed, target)
+        elif i >= 3:
+            q = _extrapolate(s[i - 3:i], out[i - 3:i], s[i])
+        q = solver.converge(target, q)
         if q is None:
             raise PointError(i, f"damped least squares did not reach the pose at ({', '.join(f'{x:.6g}' for x in Ti[:3, 3])}) m "
                                 f"in the base frame to {TOLERANCE:g} in {MAX_ITERATIONS} iterations (out of reach or singular)")
@@ -59,28 +70,66 @@ def dls_path(frame, T: np.ndarray, seed: np.ndarray, redundant: bool = False) ->
     return out
 
 
-def dls_point(model, data, fid: int, target, q0: np.ndarray, tol: float = TOLERANCE, iterations: int = MAX_ITERATIONS):
-    """One pose: Gauss-Newton on log6 with damping that vanishes as the error does; None if it fails."""
-    import pinocchio as pin
+def _path_steps(T: np.ndarray) -> np.ndarray:
+    """Distance between consecutive poses: translation plus 0.1 m per radian of rotation."""
+    from ik.se3 import rotation_angle
 
-    q = q0.copy()
-    for _ in range(iterations):
-        pin.framesForwardKinematics(model, data, q)
-        iMd = data.oMf[fid].actInv(target)
-        err = pin.log6(iMd).vector
-        e2 = float(err @ err)
-        if e2 < tol * tol:
-            return q
-        J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
-        J = pin.Jlog6(iMd.inverse()) @ J
+    dp = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1)
+    dR = np.swapaxes(T[:-1, :3, :3], 1, 2) @ T[1:, :3, :3]
+    return dp + 0.1 * rotation_angle(dR)
+
+
+def _extrapolate(s3: np.ndarray, q3: np.ndarray, s: float) -> np.ndarray:
+    """Quadratic Lagrange extrapolation of q3 (3, n) at parameters s3 to s; the last q on repeats."""
+    s0, s1, s2 = s3
+    h = min(s1 - s0, s2 - s1)
+    if h <= 1e-12 or s - s2 > 4.0 * (s2 - s0):
+        return q3[2].copy()
+    w0 = (s - s1) * (s - s2) / ((s0 - s1) * (s0 - s2))
+    w1 = (s - s0) * (s - s2) / ((s1 - s0) * (s1 - s2))
+    return np.array([w0, w1, 1.0 - w0 - w1]) @ q3
+
+
+class _Solver:
+    """Gauss-Newton / chord iterations on the log6 error of one frame, keeping the last pseudo-inverse.
+
+    Every joint has one coordinate (ik.model refuses others), so q + dq is pinocchio's integrate.
+    """
+
+    def __init__(self, pin, model, data, fid):
+        self.pin, self.model, self.data, self.fid = pin, model, data, fid
+        self.Jp = None  # damped pseudo-inverse of the last Jacobian (local frame, with Jlog6)
+        self.J = None
+
+    def error(self, target, q):
+        self.pin.forwardKinematics(self.model, self.data, q)
+        self.pin.updateFramePlacement(self.model, self.data, self.fid)
+        iMd = self.data.oMf[self.fid].actInv(target)
+        return iMd, self.pin.log6(iMd).vector
+
+    def refresh(self, q, iMd, e2):
+        pin = self.pin
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.fid, pin.ReferenceFrame.LOCAL)
+        self.J = pin.Jlog6(iMd.inverse()) @ J
         lam = 1e-12 + 1e-2 * e2
-        dq = J.T @ np.linalg.solve(J @ J.T + lam * np.eye(6), err)
-        q = pin.integrate(model, q, dq)
-    return None
+        self.Jp = self.J.T @ np.linalg.inv(self.J @ self.J.T + lam * np.eye(6))
 
+    def converge(self, target, q):
+        last = np.inf
+        for _ in range(MAX_ITERATIONS):
+            iMd, err = self.error(target, q)
+            e2 = float(err @ err)
+            if e2 < TOLERANCE * TOLERANCE:
+                # one more (unchecked, contracting) step: the next point extrapolates from q
+                return q if self.Jp is None else q + self.Jp @ err
+            if self.Jp is None or e2 > 1e-2 * last:  # the chord step did not shrink the error enough
+                self.refresh(q, iMd, e2)
+            last = e2
+            q = q + self.Jp @ err  # 1-DoF joints only (ik.model checks), so integrate is addition
+        return None
 
-def _null_space_step(frame, q: np.ndarray, home: np.ndarray) -> np.ndarray:
-    """Move q towards home inside the Jacobian's null space (the tool does not move to first order)."""
-    J = frame.jacobian(q[None, :])[0]
-    P = np.eye(len(q)) - np.linalg.pinv(J) @ J
-    return q + NULL_SPACE_GAIN * P @ (home - q)
+    def null_space_step(self, q, home, target):
+        """Move q towards home inside the null space of the Jacobian at q (the tool stays, to first order)."""
+        iMd, err = self.error(target, q)
+        self.refresh(q, iMd, float(err @ err))
+        return q + NULL_SPACE_GAIN * (home - q - self.Jp @ (self.J @ (home - q)))
