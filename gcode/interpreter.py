@@ -431,8 +431,9 @@ class Interpreter:
                     for letter in ("p", "q", "s", "e"):
                         if letter in words:
                             used.add(letter)
-                    if "p" in words:
-                        value = words["p"][0]
+                    arg = next((k for k in ("p", "s", "q") if k in words), None)
+                    if arg is not None:
+                        value = words[arg][0]
                     if group.startswith("user") and d.any_m_code:
                         used.update(k for k in words if k not in "gm")
                 self._event(line, f"M{m}", value, b.text_arg or "", pending=True)
