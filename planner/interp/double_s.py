@@ -159,6 +159,12 @@ def _one_ramp(h: float, w0: float, w1: float, jmax: float, decelerate: bool):
     return T, 0.0, Tj, 0.0
 
 
+def _divide(c: float, s: float, k: int) -> float:
+    for _ in range(k):
+        c /= s
+    return c
+
+
 def _largest_acceleration(amax: float, h: float, w0: float, w1: float, jmax: float):
     """The book's loop amax <- gamma amax in the limit gamma -> 1: the largest a < amax at
     which case 2 stops (both ramps hold a, or one ramp vanishes).
@@ -172,14 +178,18 @@ def _largest_acceleration(amax: float, h: float, w0: float, w1: float, jmax: flo
                2 * (w0 * w0 + w1 * w1) - 4 * vm * vm]
     polys = [quartic, [(w0 - w1) / jmax, 2 * h, w1 * w1 - w0 * w0], [(w1 - w0) / jmax, 2 * h, w0 * w0 - w1 * w1]]
     roots = {amax}
+    # in x = a / scale (the accelerations h and the velocities call for), scaled to unit
+    # size, negligible leading terms dropped
+    scale = min(amax, max((h * jmax * jmax) ** (1 / 3), math.sqrt(max(abs(w0), abs(w1)) * jmax)))
     for p in polys:
-        # in x = a / amax, scaled to unit size, negligible leading terms dropped
-        c = np.asarray(p, float) * amax ** np.arange(len(p) - 1, -1, -1)
+        c = np.array([_divide(ck, scale, k) for k, ck in enumerate(p)])  # ck scale^-k, no overflow
+        if not np.abs(c).max() > 0:
+            continue
         c = c / np.abs(c).max()
         c = c[np.argmax(np.abs(c) > 1e-13):]
         for r in np.roots(c) if c.size > 1 else ():
-            if abs(r.imag) <= 1e-9 * abs(r) and 0 < r.real < 1:
-                roots.add(float(r.real) * amax)
+            if abs(r.imag) <= 1e-9 * abs(r) and 0 < r.real * scale < amax:
+                roots.add(float(r.real) * scale)
     edges = sorted(roots, reverse=True) + [0.0]
     for top, bottom in zip(edges[:-1], edges[1:]):
         if _case2(0.5 * (top + bottom), h, w0, w1, jmax) is None:

@@ -49,6 +49,11 @@ def stack(trajectories: list[Trajectory], names=None) -> Trajectory:
     t0 = trajectories[0].start_time
     end = max(tr.breaks[-1] for tr in trajectories)
     breaks = np.unique(np.concatenate([tr.breaks for tr in trajectories] + [[end]]))
+    # breakpoints within rounding of each other are one (joints planned to end together)
+    tol = 1e-12 * (1 + np.abs(breaks).max())
+    keep = np.concatenate([[True], np.diff(breaks) > tol])
+    breaks = breaks[keep]
+    breaks[-1] = end
     K = max(tr.coeffs.shape[1] for tr in trajectories)
     P = max(breaks.size - 1, 1)
     if breaks.size == 1:
@@ -60,7 +65,7 @@ def stack(trajectories: list[Trajectory], names=None) -> Trajectory:
             raise ValueError("stacked trajectories must start at the same time")
         for j in range(tr.n_joints):
             col = np.zeros((P, K))
-            held = mid > tr.breaks[-1]
+            held = mid > tr.breaks[-1] + tol
             idx = tr.piece_index(mid)
             tau = start - tr.breaks[idx]
             # Taylor shift of the containing piece to the new piece start.

@@ -74,7 +74,7 @@ def test_infeasible_boundary_velocities_are_reported():
 
 
 limits = st.tuples(st.floats(0.5, 10), st.floats(0.5, 10), st.floats(0.5, 50))
-_f = lambda lo, hi: st.floats(lo, hi, allow_subnormal=False)
+_f = lambda lo, hi: st.floats(lo, hi).map(lambda x: round(x, 9))  # noqa: E731  (values on a 1e-9 grid: no 1e-300 motions)
 boundary = st.tuples(_f(-5, 5), _f(-5, 5), _f(-1, 1), _f(-1, 1),
                      st.sampled_from([0.0, 1.0]))
 

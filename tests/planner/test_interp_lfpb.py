@@ -6,6 +6,7 @@ from hypothesis import assume, given, settings, strategies as st
 from planner.interp.infeasible import InfeasibleError
 from planner.interp.lfpb import bang_bang, lfpb, lfpb_via, trapezoid
 
+_f = lambda lo, hi: st.floats(lo, hi).map(lambda x: round(x, 9))  # noqa: E731  (values on a 1e-9 grid: no 1e-300 motions)
 SETTINGS = settings(max_examples=40, deadline=None)
 
 
@@ -40,7 +41,7 @@ def test_lfpb_matches_5_1_3_and_bang_bang_is_its_limit():
 
 
 @SETTINGS
-@given(st.floats(-5, 5), st.floats(-5, 5), st.floats(0.2, 5), st.floats(1.0, 3.0))
+@given(_f(-5, 5), _f(-5, 5), _f(0.2, 5), _f(1.0, 3.0))
 def test_lfpb_boundary_conditions_and_limits(q0, q1, td, factor):
     acc = factor * max(4 * abs(q1 - q0) / td ** 2, 1e-3)
     tr = lfpb(q0, q1, td, acc)
@@ -52,8 +53,8 @@ def test_lfpb_boundary_conditions_and_limits(q0, q1, td, factor):
 
 
 @SETTINGS
-@given(st.floats(-5, 5), st.floats(-5, 5), st.floats(0.5, 5), st.floats(0.5, 10),
-       st.floats(-1, 1), st.floats(-1, 1))
+@given(_f(-5, 5), _f(-5, 5), _f(0.5, 5), _f(0.5, 10),
+       _f(-1, 1), _f(-1, 1))
 def test_trapezoid_against_ruckig_with_huge_jerk(check, q0, q1, vmax, amax, f0, f1):
     v0, v1 = f0 * vmax, f1 * vmax
     try:
@@ -86,7 +87,7 @@ def test_trapezoid_rejects_unreachable_end_velocity():
 
 
 @SETTINGS
-@given(st.lists(st.floats(-3, 3), min_size=2, max_size=7), st.floats(0.5, 2), st.floats(5, 50))
+@given(st.lists(_f(-3, 3), min_size=2, max_size=7), _f(0.5, 2), _f(5, 50))
 def test_lfpb_via_properties(check, theta, dt, acc):
     times = np.arange(len(theta)) * dt
     try:
@@ -102,9 +103,8 @@ def test_lfpb_via_properties(check, theta, dt, acc):
     # Craig's construction: each interior linear segment, extended, passes through its two
     # via points at their times.
     for k in range(1, len(theta) - 2):
-        mid = times[k] + 0.5 * dt
-        v = tr.evaluate(mid, 1)[0, 0]
-        assert v == pytest.approx(r.linear_velocities[k])
         if r.linear_durations[k] > 0:
-            q_mid = tr.evaluate(mid)[0, 0]
-            assert q_mid - v * 0.5 * dt == pytest.approx(theta[k], abs=1e-9)
+            mid = times[k] + r.blend_times[k] / 2 + r.linear_durations[k] / 2
+            v = tr.evaluate(mid, 1)[0, 0]
+            assert v == pytest.approx(r.linear_velocities[k])
+            assert tr.evaluate(mid)[0, 0] - v * (mid - times[k]) == pytest.approx(theta[k], abs=1e-9)

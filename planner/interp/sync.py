@@ -1,0 +1,166 @@
+"""Multi-joint synchronisation: every joint arrives together, at the slowest joint's
+minimum duration, each joint replanned (not time-scaled) within its own limits.
+
+Notes, "Types of trajectory: multi dof / synchronization".  Scaling time by a factor
+would also scale the boundary velocities; instead each faster joint is recomputed
+with a lowered velocity limit (its cruise velocity) that makes its duration the common
+one, keeping its amax, jmax and boundary velocities.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.interp.double_s import DoubleS, _displacement, _illinois, _ramp, double_s, double_s_optimal
+from planner.interp.infeasible import InfeasibleError
+from planner.interp.lfpb import lfpb, trapezoid
+from planner.interp.phases import stack
+from planner.trajectory import Trajectory
+
+
+class BlockedDuration(InfeasibleError):
+    """No profile of this family lasts exactly the requested time (e.g. v0 = v1 = vmax and
+    no displacement: any motion but standing still must turn back, which takes a while);
+    ``next_duration`` is the shortest attainable longer one (None if there is none)."""
+
+    def __init__(self, message: str, next_duration: float | None):
+        super().__init__(message)
+        self.next_duration = next_duration
+
+
+@dataclass(frozen=True)
+class Synchronized:
+    """The common duration T, each joint's profile and their stacked trajectory."""
+
+    T: float
+    profiles: tuple
+    trajectory: Trajectory
+
+
+def _per_joint(*arrays):
+    out = np.broadcast_arrays(*[np.atleast_1d(np.asarray(a, float)) for a in arrays])
+    return [a.astype(float) for a in out]
+
+
+def synchronize_lfpb(q0, q1, vmax, amax, names=None) -> Synchronized:
+    """Rest-to-rest trapezoids: T = max of the joints' minimum durations; every joint then
+    is the LFPB of duration T with blend acceleration amax (5.1.3), whose linear
+    velocity is at most vmax because T is at least its minimum duration."""
+    q0, q1, vmax, amax = _per_joint(q0, q1, vmax, amax)
+    T = max(trapezoid(a, b, v, acc).T for a, b, v, acc in zip(q0, q1, vmax, amax))
+    if T == 0:  # no joint moves
+        parts = tuple(Trajectory(np.array([0.0, 0.0]), np.array([[a]])) for a in q0)
+        return Synchronized(0.0, parts, stack(list(parts), names))
+    parts = tuple(lfpb(a, b, T, acc) for a, b, acc in zip(q0, q1, amax))
+    return Synchronized(T, parts, stack(list(parts), names))
+
+
+def synchronize_double_s(q0, q1, v0, v1, vmax, amax, jmax, optimal: bool = False, names=None) -> Synchronized:
+    """Double S for every joint ending together at T = the largest minimum duration
+    (book algorithm, or time-optimal with ``optimal``).  Faster joints are recomputed
+    with a lower velocity limit (``stretch_double_s``)."""
+    q0, q1, v0, v1, vmax, amax, jmax = _per_joint(q0, q1, v0, v1, vmax, amax, jmax)
+    plan = double_s_optimal if optimal else double_s
+    fastest = []
+    for j in range(q0.size):
+        try:
+            fastest.append(plan(q0[j], q1[j], v0[j], v1[j], vmax[j], amax[j], jmax[j]))
+        except InfeasibleError as e:
+            raise InfeasibleError(f"joint {j}: {e}") from None
+    T = max(p.T for p in fastest)
+    for _ in range(2 * q0.size + 2):  # a blocked duration moves T up; then replan every joint
+        try:
+            profiles = [p if p.T >= T * (1 - 1e-12) else
+                        _stretch_joint(j, q0[j], q1[j], v0[j], v1[j], vmax[j], amax[j], jmax[j], T)
+                        for j, p in enumerate(fastest)]
+            break
+        except BlockedDuration as e:
+            T = e.next_duration
+    else:
+        raise InfeasibleError("no common duration found for the joints")
+    trajs = [p.trajectory() for p in profiles]
+    return Synchronized(T, tuple(profiles), stack(trajs, names))
+
+
+def _stretch_joint(j, *args):
+    try:
+        return stretch_double_s(*args)
+    except BlockedDuration as e:
+        if e.next_duration is None:
+            raise InfeasibleError(f"joint {j}: {e}") from None
+        raise
+
+
+_SCAN = np.concatenate([np.geomspace(1e-12, 0.05, 60), np.linspace(0.05, 1.0, 80)[1:]])
+
+
+def _family(vc, h, v0, v1, amax, jmax):
+    """Durations of the double S v0 -> vc, cruise at vc, vc -> v1 covering h (vectorised);
+    nan where the cruise time would be negative."""
+    ramps = [np.where(dv * jmax < amax * amax, 2 * np.sqrt(dv / jmax), dv / amax + amax / jmax)
+             for dv in (np.abs(vc - v0), np.abs(v1 - vc))]
+    Tv = (h - _displacement(vc, v0, v1, amax, jmax)) / vc
+    Tv = np.where(Tv > -1e-12 * (1 + ramps[0] + ramps[1]), np.maximum(Tv, 0.0), np.nan)  # rounding
+    return ramps[0] + ramps[1] + Tv
+
+
+def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, amax: float,
+                     jmax: float, T: float) -> DoubleS:
+    """A double S of duration exactly T (at least the joint's minimum) with the same
+    boundary states and limits: the cruise velocity vc (|vc| <= vmax) is solved for, with
+    the shortest ramps v0 -> vc and vc -> v1 and a cruise making up the displacement.
+    Among the solutions the fastest cruise in the direction of motion is preferred."""
+    h = q1 - q0
+    direction = 1.0 if h >= 0 else -1.0
+    roots = []
+    rest = _ramp(abs(v0), amax, jmax)[1] + _ramp(abs(v1), amax, jmax)[1]
+    if abs(h - float(_displacement(0.0, v0, v1, amax, jmax))) <= 1e-12 * (1 + abs(h)) and T >= rest:
+        roots.append(0.0)  # stop, wait, leave: the ramps through zero cover h exactly
+    fastest = double_s_optimal(q0, q1, v0, v1, vmax, amax, jmax).vlim  # T(fastest) <= T
+    for side in (direction, -direction) if not roots else ():
+        vc = side * vmax * _SCAN
+        if fastest * side > 0:
+            vc = np.sort(np.append(vc, fastest))[::int(side)]
+        f = _family(vc, h, v0, v1, amax, jmax) - T
+        ok = np.isfinite(f)
+        for i in np.flatnonzero(ok[:-1] & ok[1:] & (f[:-1] * f[1:] <= 0))[::-1]:
+            g = lambda x: float(_family(np.float64(x), h, v0, v1, amax, jmax)) - T
+            roots.append(_illinois(g, float(vc[i]), float(vc[i + 1]), float(f[i]), float(f[i + 1])))
+            break
+        if roots:
+            break
+    if not roots:
+        raise BlockedDuration(f"no double S within the limits joins the boundary states in exactly {T:g} s",
+                              _next_duration(h, v0, v1, vmax, amax, jmax, T))
+    vc = roots[0]
+    Tj1, Ta = _ramp(abs(vc - v0), amax, jmax)
+    Tj2, Td = _ramp(abs(v1 - vc), amax, jmax)
+    return DoubleS(T, Ta, max(T - Ta - Td, 0.0), Td, Tj1, Tj2, vc, np.copysign(jmax * Tj1, vc - v0),
+                   np.copysign(jmax * Tj2, v1 - vc), q0, v0)
+
+
+def _next_duration(h, v0, v1, vmax, amax, jmax, T) -> float | None:
+    """The shortest duration above T of the cruise-velocity family: the least T(vc) > T on
+    the scan, refined by golden-section search about that sample."""
+    vc = np.concatenate([vmax * _SCAN, -vmax * _SCAN])
+    durations = _family(vc, h, v0, v1, amax, jmax)
+    ok = np.isfinite(durations) & (durations > T)
+    if not ok.any():
+        return None
+    i = int(np.flatnonzero(ok)[np.argmin(durations[ok])])
+    side = vc[i] / abs(vc[i])
+    k = i % _SCAN.size
+    lo, hi = side * vmax * _SCAN[max(k - 1, 0)], side * vmax * _SCAN[min(k + 1, _SCAN.size - 1)]
+    best = float(durations[i])
+    g = 0.5 * (np.sqrt(5) - 1)
+    for _ in range(60):
+        a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+        fa, fb = (float(_family(np.float64(x), h, v0, v1, amax, jmax)) for x in (a, b))
+        fa, fb = (f if np.isfinite(f) and f > T else np.inf for f in (fa, fb))
+        best = min(best, fa, fb)
+        if fa < fb:
+            hi = b
+        else:
+            lo = a
+    return best
