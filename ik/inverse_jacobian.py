@@ -13,12 +13,11 @@ EPSILON = 0.02
 LAMBDA_MAX = 0.02
 
 
-def joint_rates(J: np.ndarray, V: np.ndarray, epsilon: float = EPSILON, lambda_max: float = LAMBDA_MAX):
-    """dq (k, n) solving J dq = V for J (k, m, n), V (k, m); and sigma_min (k,) of each J."""
+def damped_pinv(J: np.ndarray, epsilon: float = EPSILON, lambda_max: float = LAMBDA_MAX):
+    """Damped pseudo-inverses (k, n, m) of J (k, m, n), and sigma_min (k,) of each J (one batched SVD)."""
     U, S, Vt = np.linalg.svd(J, full_matrices=False)
     sigma_min = S[:, -1]
     lam2 = np.where(sigma_min < epsilon, (1.0 - (sigma_min / epsilon) ** 2) * lambda_max ** 2, 0.0)
     inv = S / (S * S + lam2[:, None])
     inv = np.where(S > 0, inv, 0.0)
-    coef = inv * np.einsum("kmr,km->kr", U, V)
-    return np.einsum("krn,kr->kn", Vt, coef), sigma_min
+    return (np.swapaxes(Vt, 1, 2) * inv[:, None, :]) @ np.swapaxes(U, 1, 2), sigma_min

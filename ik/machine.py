@@ -10,7 +10,7 @@ import numpy as np
 from gcode.toolpath import ViaPoints
 from ik.consistency import check_jumps, check_limits
 from ik.errors import IKError, MachineError, PointError
-from ik.inverse_jacobian import joint_rates
+from ik.inverse_jacobian import damped_pinv
 from ik.jointpath import JointLimits, JointPath
 from ik.limits import joint_limits
 from ik.machine_file import TOOL_ROTATIONS, MachineSpec, read_machine_file
@@ -137,11 +137,13 @@ class Machine:
             q = self.kin.solve(T_flange, self.home, self.spec.config, via.rotary) if k else np.zeros((0, self.kin.n))
             self._check_reached(q, T_work)
             check_limits(q, self.limits, self.joint_names, self.kin.revolute)
-            J = self._jacobians(q)[:, list(self.kin.task_rows)] if k else np.zeros((0, len(self.kin.task_rows), self.kin.n))
-            V = np.concatenate([via.tangent, self.kin.angular_rate(via.rotary, via.rotary_rate)], axis=1)
-            dq_ds, sigma = joint_rates(J, V[:, list(self.kin.task_rows)]) if k else (np.zeros((0, self.kin.n)), np.zeros(0))
+            rows = list(self.kin.task_rows)
+            J = self._jacobians(q)[:, rows] if k else np.zeros((0, len(rows), self.kin.n))
+            V = np.concatenate([via.tangent, self.kin.angular_rate(via.rotary, via.rotary_rate)], axis=1)[:, rows]
+            Jp, sigma = damped_pinv(J)
+            dq_ds = np.einsum("knm,km->kn", Jp, V)
             if not self.kin.never_singular:  # a unique, everywhere-regular IK cannot flip
-                check_jumps(q, self._predicted_steps(J, T_work), sigma, self.joint_names)
+                check_jumps(q, self._predicted_steps(Jp, T_work), sigma, self.joint_names)
         except PointError as e:
             raise IKError(int(via.line[e.index]), f"{self.name}: {e.message}") from None
         if self.kin.never_singular:
@@ -171,13 +173,13 @@ class Machine:
             raise PointError(i, f"the pose cannot be reached: the closest joint solution misses it by "
                                 f"{dp[i]:.3g} m and {dr[i]:.3g} rad")
 
-    def _predicted_steps(self, J: np.ndarray, T_work: np.ndarray) -> np.ndarray:
+    def _predicted_steps(self, Jp: np.ndarray, T_work: np.ndarray) -> np.ndarray:
         """First-order joint steps J⁺Δx between consecutive via points, the larger of both ends."""
         if len(T_work) < 2:
             return np.zeros((0, self.kin.n))
         dx = np.concatenate([np.diff(T_work[:, :3, 3], axis=0), _rotation_steps(T_work)], axis=1)[:, list(self.kin.task_rows)]
-        a, _ = joint_rates(J[:-1], dx)
-        b, _ = joint_rates(J[1:], dx)
+        a = np.einsum("knm,km->kn", Jp[:-1], dx)
+        b = np.einsum("knm,km->kn", Jp[1:], dx)
         return np.maximum(np.abs(a), np.abs(b))
 
     # -- dynamics --------------------------------------------------------------------
