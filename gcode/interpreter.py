@@ -370,7 +370,7 @@ class Interpreter:
                                 motion_given[1])
             s.motion = motion_given[0]
         full_circle = (not axis_letters and not nm_axes and s.motion in ARCS
-                       and any(k in words for k in "ijk"))   # centre words, no end point
+                       and any(k in words for k in "ijkr"))  # centre words, no end point
 
         # 1-2 feed mode, F
         fm = modes.get(FEED_MODE)

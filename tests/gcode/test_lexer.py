@@ -1,0 +1,75 @@
+"""Lexing: comments, messages, block delete, %, number forms, spaces, case."""
+import numpy as np
+import pytest
+
+from gcode.errors import LineError
+from gcode.lexer import lex_line
+from gcode.dialects import LINUXCNC
+
+from .conftest import error_of
+
+
+def lex(s):
+    return lex_line(s, LINUXCNC.letters)
+
+
+def test_words_without_spaces_and_number_forms(run):
+    tp = run("g1x100.y.75z-2.f60").toolpath
+    np.testing.assert_allclose(tp.end[0], [0.1, 0.00075, -0.002])
+
+
+def test_spaces_inside_numbers_are_ignored_like_linuxcnc(run):
+    tp = run("G 1 X 1 0 . 5 F 6 0").toolpath
+    np.testing.assert_allclose(tp.end[0], [0.0105, 0, 0])
+
+
+def test_comment_words_are_not_executed(run):
+    tp = run("G1 X1 (G0 X99 Y99) F60 ; G0 Y5").toolpath
+    np.testing.assert_allclose(tp.end[0], [0.001, 0, 0])
+    assert len(tp) == 1
+
+
+def test_msg_comment_becomes_an_event(run):
+    prog = run("(MSG, change to the 3 mm cutter)", "G0 X1")
+    assert [(e.code, e.text, e.line) for e in prog.events] == [("MSG", "change to the 3 mm cutter", 1)]
+
+
+def test_block_delete_skips_lines_when_switch_is_on(run):
+    assert len(run("/G0 X1", "G0 X2").toolpath) == 1
+    assert len(run("/G0 X1", "G0 X2", block_delete=False).toolpath) == 2
+
+
+def test_percent_delimits_the_program(run):
+    tp = run("%", "G0 X1", "%", "G0 X2").toolpath
+    assert len(tp) == 1
+
+
+def test_line_numbers_and_case(run):
+    tp = run("n10 g0 x1", "N20 G0 Y1").toolpath
+    assert list(tp.line) == [1, 2]
+
+
+def test_columns_point_at_the_word():
+    b = lex("G1 X1  Y2")
+    assert b.words["y"][1] == 8
+    assert b.g[0][1] == 1
+
+
+@pytest.mark.parametrize("src, col, text", [
+    ("G0 X1 (open", 7, "not closed"),
+    ("G0 (a (b) c)", 7, "nested"),
+    ("G0 X1 X2", 7, "two X words"),
+    ("G0 E1", 4, "unknown word letter 'E'"),
+    ("G0 X1 N5", 7, "N line number must start"),
+    ("G0 X", 5, "expected a number"),
+    ("G0 X1 $", 7, "unexpected character"),
+])
+def test_lex_errors_carry_the_column(src, col, text):
+    with pytest.raises(LineError) as info:
+        lex(src)
+    assert info.value.col == col and text in info.value.message
+
+
+def test_lex_error_becomes_located_gcode_error():
+    e = error_of("G0 X1", "G0 X1 X2")
+    assert (e.line, e.col) == (2, 7)
