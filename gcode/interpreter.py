@@ -357,7 +357,7 @@ class Interpreter:
             self.uses_rotary = True
 
         # who takes the axis words
-        nm_axes = nm in AXIS_USING_NONMODAL and not (nm == 100 and self._g10_l(words) == 1)
+        nm_axes = nm in AXIS_USING_NONMODAL
         tl = modes.get(TOOL_LENGTH)
         if tl and tl[0] == 431:
             nm_axes = True
@@ -506,10 +506,6 @@ class Interpreter:
         if letter not in words:
             raise LineError(message, col)
         return words[letter][0]
-
-    @staticmethod
-    def _g10_l(words) -> int | None:
-        return int(words["l"][0]) if "l" in words else None
 
     def _row(self, kind, p0, p1, rot0, rot1, feed, duration, tol, line,
              center=NAN3, axis=NAN3, angle=NAN) -> None:
