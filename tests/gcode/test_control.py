@@ -1,0 +1,80 @@
+"""O-word subroutines and control flow."""
+import numpy as np
+import pytest
+
+from .conftest import error_of
+
+
+def xs(run, *lines):
+    return list(np.round(run(*lines).toolpath.end[:, 0] * 1e3, 9))
+
+
+def test_sub_call_with_arguments_and_local_numbered_parameters(run):
+    out = xs(run,
+             "#1 = 100",
+             "o10 sub", "  G0 X[#1 + #2]", "  #1 = 0", "o10 endsub",
+             "o10 call [1] [2]", "o10 call [5] [5]", "G0 X#1")
+    assert out == [3, 10, 100]          # #1 is restored after each call
+
+
+def test_named_locals_are_scoped_and_globals_shared(run):
+    out = xs(run, "#<_g> = 1", "o<s> sub", "  #<loc> = 7", "  #<_g> = [#<_g> + 1]", "o<s> endsub",
+             "o<s> call", "G0 X#<_g>")
+    assert out == [2]
+    assert "#<loc> is not defined" in error_of("o<s> sub", "#<loc> = 7", "o<s> endsub",
+                                               "o<s> call", "G0 X#<loc>").message
+
+
+def test_if_elseif_else(run):
+    prog = ["#1 = {v}", "o1 if [#1 LT 0]", "G0 X1", "o1 elseif [#1 EQ 0]", "G0 X2",
+            "o1 else", "G0 X3", "o1 endif", "G0 X9"]
+    for v, x in ((-1, 1), (0, 2), (5, 3)):
+        assert xs(run, *[p.format(v=v) for p in prog]) == [x, 9]
+
+
+def test_while_loop(run):
+    assert xs(run, "#1 = 1", "o2 while [#1 LE 3]", "G0 X#1", "#1 = [#1 + 1]", "o2 endwhile") == [1, 2, 3]
+
+
+def test_do_while_runs_at_least_once(run):
+    assert xs(run, "#1 = 10", "o3 do", "G0 X#1", "#1 = [#1 + 1]", "o3 while [#1 LT 5]") == [10]
+
+
+def test_repeat(run):
+    assert xs(run, "#1 = 0", "o4 repeat [3]", "#1 = [#1 + 2]", "G0 X#1", "o4 endrepeat") == [2, 4, 6]
+
+
+def test_break_and_continue(run):
+    out = xs(run, "#1 = 0", "o5 while [1]", "#1 = [#1 + 1]", "o6 if [#1 EQ 2]", "o5 continue",
+             "o6 endif", "o7 if [#1 GT 4]", "o5 break", "o7 endif", "G0 X#1", "o5 endwhile", "G0 X99")
+    assert out == [1, 3, 4, 99]
+
+
+def test_return_value(run):
+    assert xs(run, "o8 sub", "o8 return [2 * #1]", "G0 X99", "o8 endsub", "o8 call [21]",
+              "G0 X#<_value>") == [42]
+
+
+def test_recursion_depth_and_endless_loops_are_reported():
+    assert "deeper than" in error_of("o9 sub", "o9 call", "o9 endsub", "o9 call").message
+    assert "endless loop" in error_of("o1 while [1]", "o1 endwhile", max_blocks=500).message
+
+
+@pytest.mark.parametrize("lines, line, text", [
+    (("o1 if [1]", "o2 endif"), 2, "does not match"),
+    (("o1 if [1]",), 1, "never closed"),
+    (("o1 while [1]", "o1 endif"), 2, "does not match"),
+    (("o1 break",), 1, "not inside"),
+    (("o1 return",), 1, "not inside subroutine"),
+    (("o<missing> call",), 1, "not defined in this file"),
+    (("o1 sub", "o2 sub", "o2 endsub", "o1 endsub"), 2, "inside another"),
+    (("o1 frobnicate",), 1, "unknown O-word keyword"),
+    (("o1 if",), 1, "needs one [condition]"),
+])
+def test_structure_errors(lines, line, text):
+    e = error_of(*lines)
+    assert e.line == line and text in e.message
+
+
+def test_sub_defined_after_its_call(run):
+    assert xs(run, "o1 call [4]", "M2", "o1 sub", "G0 X#1", "o1 endsub") == [4]

@@ -1,0 +1,47 @@
+"""M codes, tools and messages are events with their line and the segment they precede."""
+import pytest
+
+from .conftest import error_of
+
+
+def codes(prog):
+    return [(e.line, e.code, e.value) for e in prog.events]
+
+
+def test_spindle_coolant_tool_and_stops(run):
+    prog = run("T3 M6", "S1200 M3", "M8", "G0 X1", "M7 M8", "M9 M5", "M0", "M1", "M60", "M30", "G0 X5")
+    assert codes(prog) == [(1, "T", 3), (1, "M6", 3), (2, "M3", 1200), (3, "M8", None),
+                           (5, "M7", None), (5, "M8", None), (6, "M9", None), (6, "M5", None),
+                           (7, "M0", None), (8, "M1", None), (9, "M60", None), (10, "M30", None)]
+    assert len(prog.toolpath) == 1                   # nothing runs after M30
+    assert [e.segment for e in prog.events][3:5] == [0, 1]
+
+
+def test_m2_ends_the_program(run):
+    assert len(run("G0 X1", "M2", "G0 X2").toolpath) == 1
+
+
+def test_user_m_codes_and_io_keep_their_argument(run):
+    prog = run("M101 P2", "M62 P3", "M61 Q4")
+    assert codes(prog) == [(1, "M101", 2), (2, "M62", 3), (3, "M61", 4)]
+
+
+def test_remapped_m_codes_need_declaring():
+    assert "M428 is not an M code" in error_of("M428").message
+
+
+def test_declared_extra_m_codes_are_events(run):
+    assert codes(run("M428", extra_mcodes=frozenset({428}))) == [(1, "M428", None)]
+
+
+def test_program_reports_rotary_use(run):
+    assert run("G0 A10").uses_rotary and not run("G0 X10").uses_rotary
+
+
+@pytest.mark.parametrize("src, text", [
+    ("M3 M4", "spindle"), ("M6 M61 Q1", "tool change"), ("M1 M2", "stopping"),
+    ("M0 M1 M3 M7 M62 P1", "more than four"), ("M70", "not supported"), ("M98 P100", "O-word"),
+    ("T1.5", "non-negative integer"), ("S-5", "negative"), ("F-1", "negative"),
+])
+def test_m_code_errors(src, text):
+    assert text in error_of(src).message
