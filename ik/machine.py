@@ -15,7 +15,8 @@ from ik.jointpath import JointLimits, JointPath
 from ik.limits import joint_limits
 from ik.machine_file import TOOL_ROTATIONS, MachineSpec, read_machine_file
 from ik.registry import machine_path
-from ik.se3 import from_xyz_rpy, inverse, pose_error, transform
+from ik.se3 import from_xyz_rpy, inverse, pose_error, rot, transform
+from ik.tool_rotation import free_rotation
 
 #: kinematics name in a machine file -> module in ik/kinematics
 KINEMATICS = {
@@ -95,6 +96,8 @@ class Machine:
         if len(self.home) != n:
             raise MachineError(spec.file, f"home has {len(self.home)} values for {n} joints")
         self.work_T_base = inverse(spec.base_T_work)
+        if spec.tool_rotation == "free" and 5 in self.kin.task_rows and not self.kin.branch_names:
+            raise MachineError(spec.file, "tool_rotation = \"free\" needs closed-form kinematics (numerical IK keeps the rotation fixed)")
         self._tool_T_flange = inverse(spec.flange_T_tool)
 
     # -- the Machine API -------------------------------------------------------------
@@ -132,14 +135,15 @@ class Machine:
         k = len(via)
         try:
             self._check_rotary_words(via)
-            T_work = self.targets(via)
+            R, omega = self._tool_motion(via)
+            T_work = transform(R, via.position)
             T_flange = self.spec.base_T_work @ T_work @ self._tool_T_flange
             q = self.kin.solve(T_flange, self.home, self.spec.config, via.rotary) if k else np.zeros((0, self.kin.n))
             self._check_reached(q, T_work)
             check_limits(q, self.limits, self.joint_names, self.kin.revolute)
             rows = list(self.kin.task_rows)
             J = self._jacobians(q)[:, rows] if k else np.zeros((0, len(rows), self.kin.n))
-            V = np.concatenate([via.tangent, self.kin.angular_rate(via.rotary, via.rotary_rate)], axis=1)[:, rows]
+            V = np.concatenate([via.tangent, omega], axis=1)[:, rows]
             Jp, sigma = damped_pinv(J)
             dq_ds = np.einsum("knm,km->kn", Jp, V)
             if not self.kin.never_singular:  # a unique, everywhere-regular IK cannot flip
@@ -152,7 +156,20 @@ class Machine:
 
     def targets(self, via: ViaPoints) -> np.ndarray:
         """(k, 4, 4) TCP poses in the G-code frame the via points ask for."""
-        return transform(self.kin.orientation(via.rotary), via.position)
+        return transform(self._tool_motion(via)[0], via.position)
+
+    @property
+    def chooses_tool_rotation(self) -> bool:
+        """The rotation about the tool axis is chosen along the path (tool_rotation = "free")."""
+        return self.spec.tool_rotation == "free" and 5 in self.kin.task_rows and bool(self.kin.branch_names)
+
+    def _tool_motion(self, via: ViaPoints):
+        """Tool orientations (k, 3, 3) and their angular rates per metre of path (k, 3), work frame."""
+        if self.chooses_tool_rotation and len(via) and not np.any(via.rotary):
+            psi, dpsi = free_rotation(self, via.position, self.spec.max_tool_rotation_rate)
+            R = self.kin.orientation(np.zeros((1, 3)))[0] @ rot(2, psi)
+            return R, R[:, :, 2] * dpsi[:, None]
+        return self.kin.orientation(via.rotary), self.kin.angular_rate(via.rotary, via.rotary_rate)
 
     def _check_rotary_words(self, via: ViaPoints) -> None:
         for c, word in enumerate("ABC"):
