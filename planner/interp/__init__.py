@@ -1,6 +1,6 @@
 """The trajectory generators of the lecture notes (ch. 5, "Trajectory generation"), each
 returning an exact ``planner.trajectory.Trajectory`` (piecewise polynomial)."""
-from planner.interp.double_s import DoubleS, double_s, double_s_optimal
+from planner.interp.double_s import DoubleS, DoubleSBatch, double_s, double_s_batch, double_s_optimal
 from planner.interp.infeasible import InfeasibleError
 from planner.interp.lfpb import LFPBVia, Trapezoid, bang_bang, lfpb, lfpb_via, trapezoid
 from planner.interp.multipoint import (DoubleSVia, MultipointCubic, double_s_via, heuristic_velocities,
@@ -10,7 +10,7 @@ from planner.interp.point_to_point import cubic, cubic_coefficients, linear, par
 from planner.interp.sync import BlockedDuration, Synchronized, stretch_double_s, synchronize_double_s, synchronize_lfpb
 from planner.interp.task_space import se3_decoupled, se3_exponential, se3_frenet, so3_cubic
 
-__all__ = ["DoubleS", "double_s", "double_s_optimal", "InfeasibleError", "LFPBVia", "Trapezoid",
+__all__ = ["DoubleS", "DoubleSBatch", "double_s", "double_s_batch", "double_s_optimal", "InfeasibleError", "LFPBVia", "Trapezoid",
            "bang_bang", "lfpb", "lfpb_via", "trapezoid", "DoubleSVia", "MultipointCubic", "double_s_via",
            "heuristic_velocities", "multipoint_cubic", "quintic_composite", "spline_velocities", "stack",
            "cubic", "cubic_coefficients", "linear", "parabolic", "quintic", "quintic_coefficients",

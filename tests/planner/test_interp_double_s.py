@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from planner.interp.double_s import double_s, double_s_optimal
+from planner.interp.double_s import double_s, double_s_batch, double_s_optimal
 from planner.interp.infeasible import InfeasibleError
 
 SETTINGS = settings(max_examples=60, deadline=None)
@@ -125,3 +125,26 @@ def test_optimal_equals_ruckig(check, b, lim):
     # abs: ruckig's own precision (its durations for micro-motions differ from the
     # closed form by ~1e-9 s)
     assert p.T == pytest.approx(check.ruckig_duration(q0, q1, v0, v1, vmax, amax, jmax), rel=1e-8, abs=1e-8)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(boundary, limits), min_size=1, max_size=40))
+def test_batch_equals_the_scalar_algorithm(cases):
+    rows = []
+    for (q0, q1, f0, f1, moving), (vmax, amax, jmax) in cases:
+        row = (q0, q1, moving * f0 * vmax, moving * f1 * vmax, vmax, amax, jmax)
+        try:
+            double_s(*row)
+        except InfeasibleError:
+            continue
+        rows.append(row)
+    assume(rows)
+    batch = double_s_batch(*(np.array(c) for c in zip(*rows)))
+    assert len(batch) == len(rows)
+    for i, row in enumerate(rows):
+        np.testing.assert_allclose(batch.profile(i), double_s(*row), rtol=1e-9, atol=1e-12)
+
+
+def test_batch_reports_the_infeasible_segment():
+    with pytest.raises(InfeasibleError, match="segment 1: the displacement 1 is too short"):
+        double_s_batch([0, 0], [10, 1], [1, 10], [0, 0], 10, 10, 30)
