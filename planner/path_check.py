@@ -87,10 +87,14 @@ class PathCheck:
     time_below_feed: float
     max_deviation: float
     worst_line: int  # line of the largest deviation on a feed move (0: none)
+    #: peak tool speed / programmed feed and peak deviation / tolerance on feed moves (nan: none)
+    peak_ratio: dict
 
     def summary(self) -> dict:
+        ratio = {k: (None if not np.isfinite(v) else float(v)) for k, v in self.peak_ratio.items()}
         return {"feed_time": self.feed_time, "time_below_feed": self.time_below_feed,
-                "max_path_deviation": self.max_deviation, "worst_path_line": self.worst_line}
+                "max_path_deviation": self.max_deviation, "worst_path_line": self.worst_line,
+                "tool_peak_ratio": ratio}
 
 
 def tool_motion(machine, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -240,13 +244,15 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
     return seg[best], deviation
 
 
-def _runs(mask: np.ndarray, group: np.ndarray):
-    """(start, end) index pairs (end inclusive) of consecutive True samples with the same group."""
+def _per_line_violations(mask, quantity, t, line, value, limit) -> list[Violation]:
+    """One violation per G-code line where ``mask`` holds: first time over, peak value / limit."""
     idx = np.flatnonzero(mask)
-    if idx.size == 0:
-        return []
-    split = np.flatnonzero((np.diff(idx) > 1) | (np.diff(group[idx]) != 0)) + 1
-    return [(int(a[0]), int(a[-1])) for a in np.split(idx, split)]
+    out = []
+    for ln in np.unique(line[idx]):
+        on = idx[line[idx] == ln]
+        k = on[np.argmax(value[on] / limit[on])]
+        out.append(Violation(TOOL, quantity, float(t[on[0]]), float(value[k]), float(limit[k]), int(ln)))
+    return out
 
 
 def tool_samples(traj: Trajectory, machine, tp: Toolpath, rate: float | None = None) -> ToolSamples:
@@ -270,16 +276,15 @@ def check_path(traj: Trajectory, machine, tp: Toolpath, samples: ToolSamples | N
     fast = cutting & (ts.speed > feed * (1 + feed_tol))
     slow = cutting & (ts.speed < feed * (1 - feed_tol))
     off = cutting & (ts.deviation > tol)
-    violations = []
-    for mask, quantity, value, limit in ((fast, "feed", ts.speed, feed), (off, "path", ts.deviation, tol)):
-        for a, b in _runs(mask, ts.line):
-            k = a + int(np.argmax(value[a:b + 1] / limit[a:b + 1]))
-            violations.append(Violation(TOOL, quantity, float(ts.t[a]), float(value[k]), float(limit[k]), int(ts.line[a])))
+    violations = (_per_line_violations(fast, "feed", ts.t, ts.line, ts.speed, feed)
+                  + _per_line_violations(off, "path", ts.t, ts.line, ts.deviation, tol))
     lines = _per_line(ts, kind, feed, tol, slow, cutting)
     worst = int(lines.line[np.nanargmax(np.where(np.isin(lines.kind, (LINEAR, ARC)), lines.deviation, -1.0))]) \
         if len(lines) and np.isin(lines.kind, (LINEAR, ARC)).any() else 0
+    peak = {"feed": float(np.max(ts.speed[cutting] / feed[cutting])) if cutting.any() else float("nan"),
+            "path": float(np.max(ts.deviation[cutting] / tol[cutting])) if cutting.any() else float("nan")}
     return PathCheck(lines, tuple(violations), ts, float(ts.weight[cutting].sum()), float(ts.weight[slow].sum()),
-                     float(ts.deviation[cutting].max()) if cutting.any() else 0.0, worst)
+                     float(ts.deviation[cutting].max()) if cutting.any() else 0.0, worst, peak)
 
 
 def _per_line(ts: ToolSamples, kind, feed, tol, slow, cutting) -> LineChecks:

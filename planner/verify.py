@@ -10,6 +10,7 @@ the peak value of the run.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from math import factorial
 from typing import Callable
 
 import numpy as np
@@ -166,6 +167,7 @@ def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | N
                 acc.add(tc, traj.line_at(tc), count=False,
                         torque=torque(traj.evaluate(tc, 0), traj.evaluate(tc, 1), traj.evaluate(tc, 2)))
         names, duration = traj.joint_names, traj.duration
+        return acc.report(names, duration).with_violations(jumps(traj, limits))
     else:
         qd, qdd, jerk = traj.derivatives()
         line = traj.line if traj.line is not None else np.zeros(traj.t.size, np.int32)
@@ -248,14 +250,49 @@ class _Accumulator:
         return Report(duration, tuple(names), tuple(vs), peaks, self.count)
 
 
+#: A jump at a breakpoint larger than this fraction of the next derivative's limit (per second)
+#: is a discontinuity: the next derivative is infinite there.
+JUMP_TOL = 1e-6
+
+
+def jumps(traj: Trajectory, limits: JointLimits) -> list[Violation]:
+    """Discontinuities between pieces: a jump in q, q̇ or q̈ makes q̇, q̈ or the jerk infinite
+    (the dense samples only see each piece's inside).  One violation per joint and quantity
+    at the first such breakpoint, value ±inf."""
+    if traj.coeffs.shape[0] < 2:
+        return []
+    c, T = traj.coeffs[:-1], np.diff(traj.breaks)[:-1]
+    K = c.shape[1]
+    out = []
+    for order, (quantity, lim) in enumerate((("velocity", limits.velocity), ("acceleration", limits.acceleration),
+                                             ("jerk", limits.jerk))):
+        if order >= K:
+            break
+        k = np.arange(order, K)
+        scale = np.array([factorial(j) / factorial(j - order) for j in k])
+        left = np.einsum("pkn,k,pk->pn", c[:, order:], scale, T[:, None] ** (k - order)[None, :])
+        right = traj.coeffs[1:, order] * factorial(order)
+        jump = right - left
+        over = np.abs(jump) > JUMP_TOL * np.where(np.isfinite(lim), lim, np.inf)
+        for j in np.flatnonzero(over.any(axis=0)):
+            p = int(np.argmax(over[:, j]))
+            out.append(Violation(traj.joint_names[j], quantity, float(traj.breaks[p + 1]),
+                                 float(np.copysign(np.inf, jump[p, j])), float(lim[j]), int(traj.line[p + 1])))
+    return out
+
+
 def verify_program(traj: Trajectory, machine, toolpath=None, stock=None) -> Report:
     """Everything the report proves about ``traj`` on ``machine``: joint limits and torque
     (at the servo rate); with the programmed ``toolpath``, feed and path deviation per line;
     with a ``planner.stock.Stock``, every rapid through material."""
     torque = machine.inverse_dynamics if machine.dynamics() is not None else None
     report = verify(traj, machine.limits, torque, machine.servo_rate)
-    if toolpath is None:
-        return report
+    return report if toolpath is None else check_program(report, traj, machine, toolpath, stock)
+
+
+def check_program(report: Report, traj: Trajectory, machine, toolpath, stock=None) -> Report:
+    """``report`` (a limit check of ``traj``) with the program's checks added: feed and path
+    deviation against ``toolpath`` and, with ``stock``, rapids through material."""
     from planner.path_check import check_path, tool_samples
 
     samples = tool_samples(traj, machine, toolpath)

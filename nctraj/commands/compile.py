@@ -23,9 +23,14 @@ from nctraj.errors import input_errors
               help="Largest chord error (mm) when arcs are split into via points.")
 @click.option("--dialect", type=click.Choice(["linuxcnc", "grbl", "marlin"]), default="linuxcnc",
               show_default=True, help="G-code dialect.")
+@click.option("--html", "html_path", type=click.Path(dir_okay=False),
+              help="Write the verification report as one self-contained HTML page with plots.")
+@click.option("--stock", "stock_path", type=click.Path(dir_okay=False),
+              help="Stock mesh (.stl, millimetres, G-code frame): every G0 through it is a violation. "
+                   "Without it, a [stock] box in the machine file is used.")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 @input_errors("program")
-def command(program, machine, output, rate, report_path, chord_tol, dialect, quiet):
+def command(program, machine, output, rate, report_path, chord_tol, dialect, html_path, stock_path, quiet):
     """Compile PROGRAM (G-code) into a joint trajectory and prove it within the machine's limits.
 
     \b
@@ -37,24 +42,33 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, qui
     Exit code 0 when the trajectory keeps every limit, 1 when the program has
     errors or a limit is violated (the report names the joint, time and G-code line).
     """
+    from dataclasses import replace
+
     from ik import load_machine
+    from nctraj.commands.verify import load_stock, write_outputs
     from nctraj.pipeline import CompileOptions, compile_program
+    from planner.verify import check_program
     from nctraj.report import render_text, report_json
     from nctraj.trajio import format_of, write_atomic, write_trajectory
 
     if output:
         format_of(output)  # reject an unknown format before any work
     m = load_machine(machine)
+    stock = load_stock(m, stock_path)
     t0 = time.perf_counter()
     result = compile_program(program, m, CompileOptions(chord_tol=chord_tol * 1e-3, dialect=dialect))
     elapsed = time.perf_counter() - t0
-    report = result.report
+    # the program's checks (feed, path deviation, rapids through stock) and the TOPP ratio
+    report = replace(check_program(result.report, result.trajectory, m, result.program.toolpath, stock),
+                     topp_bound=result.topp_bound)
     extra = {"program": str(program), "machine": m.name, "segments": len(result.program.toolpath),
              "via_points": len(result.via), "compile_seconds": elapsed}
     if output:
         write_trajectory(output, result.trajectory, rate)
     if report_path:
         write_atomic(report_path, report_json(report, result.program.source_lines, extra).encode())
+    write_outputs(report, result.trajectory, m, result.program.source_lines, [("program", str(program)),
+                  ("machine", m.name)], None, html_path, extra)
     if not quiet:
         header = [("program", str(program)), ("machine", f"{m.name} ({m.kinematics}, {len(m.joint_names)} joints)"),
                   ("toolpath", f"{len(result.program.toolpath)} segments, {len(result.via)} via points"),

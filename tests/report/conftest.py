@@ -31,3 +31,23 @@ def toolpath(segments):
 @pytest.fixture
 def make_toolpath():
     return toolpath
+
+
+def min_jerk(tp, durations, origin, names):
+    """Rest-to-rest minimum-jerk pieces along each (straight) toolpath row: q = p0 + d (10τ³ - 15τ⁴ + 6τ⁵),
+    peak speed 1.875 · length / duration at mid-row; joints = tool position + ``origin`` (mill3)."""
+    from planner.trajectory import Trajectory
+
+    T = np.asarray(durations, float)
+    d = tp.end - tp.start
+    c = np.zeros((len(tp), 6, 3))
+    c[:, 0] = tp.start + origin
+    c[:, 3] = 10 * d / T[:, None] ** 3
+    c[:, 4] = -15 * d / T[:, None] ** 4
+    c[:, 5] = 6 * d / T[:, None] ** 5
+    return Trajectory(np.concatenate([[0.0], np.cumsum(T)]), c, names, tp.line)
+
+
+@pytest.fixture
+def make_min_jerk():
+    return min_jerk
