@@ -13,6 +13,7 @@ COMMANDS = {
     "verify": "verify",
     "machines": "machines",
     "parse": "parse",
+    "simulate": "simulate",
     "profile": "profile",
 }
 

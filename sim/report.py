@@ -4,7 +4,7 @@ The contour error is the distance from the actual tool tip to the reference
 tool path (the polyline of reference tip positions at the servo rate), not to
 the reference point of the same instant (that is the tracking error, which
 also counts lag along the path).  Each actual point is matched against the
-path segments within ``window`` seconds of its own time, so a path that
+path within ``CONTOUR_WINDOW`` seconds of its own time, so a path that
 crosses itself is not mistaken for a match; the value is exact while the lag
 stays inside the window and an upper bound otherwise.
 """
@@ -21,25 +21,48 @@ from sim.simulate import SimResult
 CONTOUR_WINDOW = 0.25  # s of path either side searched for the nearest point
 
 
-def contour_error(actual: np.ndarray, path: np.ndarray, window: int) -> np.ndarray:
-    """Distance from each ``actual`` point (k, 3) to the polyline ``path`` (k, 3), segments within ±window."""
-    k = len(actual)
-    best = np.linalg.norm(actual - path, axis=1)
-    if k < 2:
-        return best
-    a, d = path[:-1], np.diff(path, axis=0)
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from points p to segments [a, b] (all (k, 3))."""
+    d = b - a
     dd = np.einsum("ij,ij->i", d, d)
-    idx = np.arange(k)
-    for off in range(-window, window):
-        seg = idx + off
-        ok = (seg >= 0) & (seg < k - 1)
-        s, p = seg[ok], actual[ok]
-        rel = p - a[s]
-        u = np.where(dd[s] > 0, np.einsum("ij,ij->i", rel, d[s]) / np.where(dd[s] > 0, dd[s], 1.0), 0.0)
-        u = np.clip(u, 0.0, 1.0)
-        dist = np.linalg.norm(rel - u[:, None] * d[s], axis=1)
-        best[ok] = np.minimum(best[ok], dist)
-    return best
+    u = np.einsum("ij,ij->i", p - a, d) / np.where(dd > 0, dd, 1.0)
+    u = np.clip(np.where(dd > 0, u, 0.0), 0.0, 1.0)
+    return np.linalg.norm(p - a - u[:, None] * d, axis=1)
+
+
+def _nearest_in(views: np.ndarray, points: np.ndarray, chunk: int = 8192) -> np.ndarray:
+    """Index of the nearest of each row's candidate vertices: views (k, m, 3), points (k, 3)."""
+    out = np.empty(len(points), dtype=np.int64)
+    for s in range(0, len(points), chunk):
+        diff = views[s:s + chunk] - points[s:s + chunk, None, :]
+        out[s:s + chunk] = np.argmin(np.einsum("ijk,ijk->ij", diff, diff), axis=1)
+    return out
+
+
+def contour_error(actual: np.ndarray, path: np.ndarray, window: int) -> np.ndarray:
+    """Distance from each ``actual`` point (k, 3) to the polyline ``path`` (k, 3).
+
+    For point i the nearest path vertex j is searched in [i - window, i + window],
+    first every ``stride`` vertices, then around the best of those; the distance is
+    then to the two path segments meeting at j (exact for a path sampled densely
+    compared with its curvature, as a servo-rate path is).
+    """
+    k = len(actual)
+    if k < 2:
+        return np.linalg.norm(actual - path, axis=1)
+    stride = max(1, window // 16)
+    window = stride * (window // stride)
+    padded = np.concatenate([np.full((window + stride, 3), np.inf), path, np.full((window + stride, 3), np.inf)])
+    rows = np.arange(k)
+    views = np.lib.stride_tricks.sliding_window_view(padded, (2 * window + 1, 3))[stride:stride + k, 0]
+    coarse = _nearest_in(views[:, ::stride], actual) * stride - window           # offset from i
+    fine = np.lib.stride_tricks.sliding_window_view(padded, (2 * stride + 1, 3))[:, 0]
+    centre = rows + coarse + window                                            # index into padded, minus stride
+    j = rows + coarse + _nearest_in(fine[centre], actual) - stride
+    j = np.clip(j, 0, k - 1)
+    before = _segment_distance(actual, path[np.maximum(j - 1, 0)], path[j])
+    after = _segment_distance(actual, path[j], path[np.minimum(j + 1, k - 1)])
+    return np.minimum(before, after)
 
 
 def _rate(result: SimResult) -> float:
@@ -53,11 +76,11 @@ def tool_errors(result: SimResult, plant: Plant) -> tuple[np.ndarray, np.ndarray
     return contour_error(actual, ref, window), np.linalg.norm(actual - ref, axis=1)
 
 
-def summary(result: SimResult, plant: Plant, controller: str, joint_names, *,
-            source_lines: list[str] | None = None, extra: dict | None = None) -> dict:
-    """The report's JSON document (SI units; contour error also in µm)."""
+def summary(result: SimResult, plant: Plant, controller: str, joint_names, tool: tuple[np.ndarray, np.ndarray],
+            *, source_lines: list[str] | None = None, extra: dict | None = None) -> dict:
+    """The report's JSON document (SI units; contour error also in µm); ``tool`` = tool_errors(result, plant)."""
     e = result.error
-    contour, tracking = tool_errors(result, plant)
+    contour, tracking = tool
     kmax = int(np.argmax(contour))
     line = int(result.line[kmax])
     limit = plant.torque_limit
@@ -167,11 +190,11 @@ def svg_plot(t: np.ndarray, series: list[tuple[str, np.ndarray]], title: str, yl
     return "\n".join(out)
 
 
-def render_html(doc: dict, result: SimResult, plant: Plant) -> str:
+def render_html(doc: dict, result: SimResult, plant: Plant, tool: tuple[np.ndarray, np.ndarray]) -> str:
     """The report as one self-contained HTML page (inline SVG, no scripts, no external files)."""
     names = doc["joint_names"]
     t = result.t
-    contour = 1e6 * tool_errors(result, plant)[0]
+    contour = 1e6 * tool[0]
     limit = plant.torque_limit
     plots = [
         svg_plot(t, [(n, 1e3 * result.error[:, j]) for j, n in enumerate(names)],

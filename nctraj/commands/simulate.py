@@ -104,7 +104,7 @@ def command(source, machine, controller, kp, kv, bandwidth, payload_error, visco
     from nctraj.trajio import write_atomic
     from servo import make_controller
     from sim.plant import Plant
-    from sim.report import render_html, summary, to_json
+    from sim.report import render_html, summary, to_json, tool_errors
     from sim.simulate import simulate
 
     m = load_machine(machine)
@@ -131,11 +131,12 @@ def command(source, machine, controller, kp, kv, bandwidth, payload_error, visco
     extra = {"source": str(source), "machine": m.name, "integrator": integrator,
              "payload_error": payload_error, "kp": np.asarray(ctrl.kp).tolist(), "kv": np.asarray(ctrl.kv).tolist(),
              "encoder_counts": encoder_counts, "wall_seconds": wall}
-    doc = summary(result, plant, controller, m.joint_names, source_lines=lines, extra=extra)
+    tool_err = tool_errors(result, plant)
+    doc = summary(result, plant, controller, m.joint_names, tool_err, source_lines=lines, extra=extra)
     if report_path:
         write_atomic(report_path, to_json(doc).encode())
     if html_path:
-        write_atomic(html_path, render_html(doc, result, plant).encode())
+        write_atomic(html_path, render_html(doc, result, plant, tool_err).encode())
     saturated = [n for n, r in zip(m.joint_names, doc["torque_peak_ratio"]) if r is not None and r > 1.0]
     if not quiet:
         click.echo(render_text(doc, saturated), nl=False)
