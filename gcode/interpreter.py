@@ -89,6 +89,8 @@ class Interpreter:
                              None if self.d.programming else self.d.name, self.d.flag_words)
             except LineError as e:
                 raise self.error(e.message, i + 1, e.col) from None
+            except RecursionError:
+                raise self.error("expression nested too deeply", i + 1) from None
             self.blocks[i] = b
         return b
 
@@ -138,6 +140,9 @@ class Interpreter:
                 self.execute(b, pc + 1)
             except LineError as e:
                 raise self.error(e.message, pc + 1, e.col) from None
+            except (ArithmeticError, ValueError, RecursionError) as e:
+                # a number out of any sensible range (e.g. 1e308 * 25.4): report, never crash
+                raise self.error(f"cannot evaluate this block: {type(e).__name__}: {e}", pc + 1) from None
             pc += 1
         if frames and not self.ended:
             raise self.error("program ended inside a subroutine", n)
@@ -234,6 +239,7 @@ class Interpreter:
     # ----------------------------------------------------------------- a block
     def execute(self, b: Block, line: int) -> None:
         P = self.params
+        self._line = line
         words = {k: (evaluate(v, P), c) for k, (v, c) in b.words.items()}
         gcodes = [(code_number(evaluate(v, P), "G", c), c) for v, c in b.g]
         mcodes = [(code_number(evaluate(v, P), "M", c), c) for v, c in b.m]
