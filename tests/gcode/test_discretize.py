@@ -1,0 +1,57 @@
+"""Toolpath.discretize: via points on the path within the chord tolerance, tangents and speeds."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import gcode
+
+
+def via(src, **kw):
+    return gcode.parse(src).toolpath.discretize(**kw)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.5, 50).map(lambda x: round(x, 4)), st.floats(-30, 30).map(lambda x: round(x, 4)),
+       st.integers(1, 3), st.floats(1e-6, 1e-4))
+def test_arc_points_lie_on_the_helix_and_chords_stay_within_tolerance(r, dz, turns, tol):
+    v = via(f"G0 X{r}\nG3 X{r} Y0 Z{dz:.4f} I{-r} P{turns} F100\n", chord_tol=tol)
+    p = v.position[1:]                                   # point 0 is the rapid's start
+    on = v.segment == 1
+    q = np.vstack([v.position[np.flatnonzero(on)[0] - 1], v.position[on]])
+    rad = np.hypot(q[:, 0], q[:, 1])
+    np.testing.assert_allclose(rad, r * 1e-3, rtol=1e-9)
+    # chord sagitta: r (1 - cos(dphi/2)) <= tol for the in-plane step angle
+    phi = np.unwrap(np.arctan2(q[:, 1], q[:, 0]))
+    dphi = np.diff(phi)
+    assert np.all(r * 1e-3 * (1 - np.cos(dphi / 2)) <= tol * (1 + 1e-9))
+    assert phi[-1] - phi[0] == pytest.approx(2 * math.pi * turns)
+    np.testing.assert_allclose(q[:, 2], np.linspace(0, dz * 1e-3, q.shape[0]), atol=1e-12)
+    assert p.shape[0] == len(v) - 1
+
+
+def test_corner_stops_smooth_junction_keeps_speed():
+    # line into a tangent arc (smooth), then a 90 degree corner
+    v = via("G1 X10 F600\nG3 X20 Y10 I0 J10\nG1 X30\n", chord_tol=1e-6)
+    end_line = np.flatnonzero(v.segment == 0)[-1]
+    assert v.speed[end_line] == pytest.approx(0.01)             # tangent junction: the feed
+    np.testing.assert_allclose(v.tangent[end_line], [1, 0, 0], atol=1e-12)
+    end_arc = np.flatnonzero(v.segment == 1)[-1]
+    assert v.speed[end_arc] == 0 and not v.tangent[end_arc].any()   # arc ends going +Y, line goes +X
+    assert v.speed[-1] == 0 and v.speed[0] == 0
+
+
+def test_dwell_attaches_to_the_point_it_stops_at():
+    v = via("G1 X10 F600\nG4 P1.5\nG1 X20\n")
+    assert v.dwell.sum() == 1.5
+    k = int(np.flatnonzero(v.dwell)[0])
+    np.testing.assert_allclose(v.position[k], [0.01, 0, 0])
+    assert v.speed[k] == 0
+
+
+def test_max_step_splits_long_lines():
+    v = via("G1 X10 F600\n", max_step=0.001)
+    assert len(v) == 11
+    np.testing.assert_allclose(np.diff(v.position[:, 0]), 0.001)
+    assert list(v.line) == [1] * 11
