@@ -1,4 +1,7 @@
-"""Every branch of every closed form against pinocchio FK of the machine's own URDF."""
+"""Every branch of every closed form against pinocchio FK of the machine's own URDF.
+
+(The analytic Jacobians are checked against finite differences in test_machine_jacobians.py.)
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -53,21 +56,3 @@ def test_every_branch_reproduces_pinocchio_fk(name):
         assert np.abs(dq).max(initial=0) < 1e-9
         found_own |= own
     assert found_own.all()  # each configuration is one of the branches
-
-
-@pytest.mark.parametrize("name", CLOSED_FORM_MACHINES)
-def test_analytic_jacobian_matches_finite_differences(name):
-    m = ik.load_machine(name)
-    rng = np.random.default_rng(3)
-    q = random_q(m, 10, rng)
-    J = m.kin.jacobian(q)
-    h = 1e-6
-    for j in range(m.kin.n):
-        e = np.zeros(m.kin.n)
-        e[j] = h
-        Tp, Tm, T0 = m.kin.fk(q + e), m.kin.fk(q - e), m.kin.fk(q)
-        dv = (Tp[:, :3, 3] - Tm[:, :3, 3]) / (2 * h)
-        dR = (Tp[:, :3, :3] - Tm[:, :3, :3]) / (2 * h) @ np.swapaxes(T0[:, :3, :3], 1, 2)
-        dw = np.stack([dR[:, 2, 1], dR[:, 0, 2], dR[:, 1, 0]], axis=1)
-        np.testing.assert_allclose(J[:, :3, j], dv, atol=1e-8)
-        np.testing.assert_allclose(J[:, 3:, j], dw, atol=1e-8)

@@ -52,24 +52,6 @@ def test_fk_of_ik_is_the_pose(dq):
         np.abs(T2[:3, :3] - T[:3, :3]).max() < 1e-9
 
 
-def test_jacobian_matches_finite_differences_at_an_offset_tcp():
-    m = ik.load_machine("ur5", tool=[0.01, -0.02, 0.15])
-    rng = np.random.default_rng(1)
-    for _ in range(5):
-        q = m.home + rng.uniform(-1, 1, 6)
-        J = m.jacobian(q)
-        h = 1e-6
-        for j in range(6):
-            e = np.zeros(6)
-            e[j] = h
-            Tp, Tm = m.tool_pose(q + e)[0], m.tool_pose(q - e)[0]
-            dv = (Tp[:3, 3] - Tm[:3, 3]) / (2 * h)
-            dR = (Tp[:3, :3] - Tm[:3, :3]) / (2 * h) @ m.tool_pose(q)[0][:3, :3].T
-            dw = np.array([dR[2, 1], dR[0, 2], dR[1, 0]])
-            np.testing.assert_allclose(J[:3, j], dv, atol=1e-8)
-            np.testing.assert_allclose(J[3:, j], dw, atol=1e-8)
-
-
 def test_the_sample_box_is_reached_away_from_singularities_and_limits(ur5):
     """Every corner-to-corner line of X, Y in [0, 0.12], Z in [-0.01, 0.03] m, tool down."""
     g = np.linspace(0.0, 0.12, 7)
