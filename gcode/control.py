@@ -9,9 +9,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .errors import LineError
+from .expressions import evaluate
 from .lexer import OWord
 
 LOOPS = ("while", "do", "repeat")
+MAX_CALL_DEPTH = 100
 
 
 @dataclass
@@ -94,3 +96,90 @@ def _at(index: int, col: int, message: str) -> LineError:
     e = LineError(message, col)
     e.index = index
     return e
+
+
+class Frame:
+    __slots__ = ("ret", "label", "repeats")
+
+    def __init__(self, ret: int, label: str):
+        self.ret, self.label, self.repeats = ret, label, {}
+
+
+class ControlRunner:
+    """Runtime side of O-words (a mixin of the interpreter): where the program counter goes."""
+
+    def _control(self, flow: ControlFlow, frames: list[Frame], pc: int, o) -> int:
+        P = self.params
+        kw = o.keyword
+        s = flow.of.get(pc)
+        if kw == "sub":
+            return s.end + 1
+        if kw == "call":
+            sub = flow.subs.get(o.label)
+            if sub is None:
+                raise LineError(f"subroutine o{o.label} is not defined in this file "
+                                "(subroutine files are not supported)", o.col)
+            if len(frames) >= MAX_CALL_DEPTH:
+                raise LineError(f"subroutine calls nested deeper than {MAX_CALL_DEPTH}", o.col)
+            args = [evaluate(a, P) for a in o.args]
+            P.push_call(args)
+            frames.append(Frame(pc + 1, o.label))
+            return sub.start + 1
+        if kw in ("endsub", "return"):
+            if not frames or frames[-1].label != o.label:
+                raise LineError(f"o{o.label} {kw} reached without a call of o{o.label}", o.col)
+            if o.args:
+                P.set_named("_value", evaluate(o.args[0], P))
+                P.set_named("_value_returned", 1.0)
+            P.pop_call()
+            return frames.pop().ret
+        repeats = frames[-1].repeats if frames else self.top_repeats
+        if kw == "if":
+            return self._branch(flow, s, pc, evaluate(o.args[0], P))
+        if kw in ("elseif", "else"):
+            return s.end + 1                        # reached after a taken branch
+        if kw == "endif":
+            return pc + 1
+        if kw == "while":
+            if s.keyword == "do":                   # the closing while of a do loop
+                return s.start + 1 if evaluate(o.args[0], P) != 0 else pc + 1
+            return pc + 1 if evaluate(o.args[0], P) != 0 else s.end + 1
+        if kw == "endwhile":
+            return s.start
+        if kw == "do":
+            return pc + 1
+        if kw == "repeat":
+            count = evaluate(o.args[0], P)
+            if count < 1:
+                return s.end + 1
+            repeats[pc] = int(count)
+            return pc + 1
+        if kw == "endrepeat":
+            left = repeats.get(s.start, 1) - 1
+            if left > 0:
+                repeats[s.start] = left
+                return s.start + 1
+            repeats.pop(s.start, None)
+            return pc + 1
+        if kw == "break":
+            repeats.pop(s.start, None)
+            return s.end + 1
+        if kw == "continue":
+            if s.keyword == "while":
+                return s.start
+            return s.end                           # do: its closing while; repeat: endrepeat
+        raise LineError(f"unhandled O-word {kw}", o.col)
+
+    def _branch(self, flow, s, pc: int, cond: float) -> int:
+        if cond != 0:
+            return pc + 1
+        for j in s.branches:
+            if j <= pc:
+                continue
+            o = flow.owords[j]
+            if o.keyword == "else":
+                return j + 1
+            if evaluate(o.args[0], self.params) != 0:
+                return j + 1
+            return self._branch(flow, s, j, 0.0)
+        return s.end + 1

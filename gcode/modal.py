@@ -90,6 +90,10 @@ M_UNSUPPORTED = {
 }
 
 MM, INCH = 0.001, 0.0254
+DEG = math.pi / 180.0
+AXES = "xyzabc"
+LINEAR_AXES = "xyz"
+UVW = "uvw"
 
 #: plane code -> (first, second, normal) axis indices and the letters of the centre offsets
 PLANES = {170: ((0, 1, 2), ("i", "j"), "k"), 180: ((2, 0, 1), ("k", "i"), "j"),

@@ -2,7 +2,6 @@
 import numpy as np
 import pytest
 
-import gcode
 from gcode import DWELL, LINEAR, RAPID
 
 from .conftest import error_of

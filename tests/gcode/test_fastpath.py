@@ -1,6 +1,5 @@
 """The vectorised path gives exactly the block interpreter's toolpath (or its very error)."""
 import numpy as np
-import pytest
 from hypothesis import given, settings, strategies as st
 
 import gcode

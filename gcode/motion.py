@@ -1,0 +1,267 @@
+"""Motion blocks: targets from axis/polar words, feeds, rapid/linear/arc rows, dwells and
+canned cycles, all emitted as toolpath rows in the machine frame (a mixin of the interpreter)."""
+from __future__ import annotations
+
+import math
+
+from . import arcs, cycles
+from .errors import LineError
+from .modal import AXES, CYCLES, DEG, MM, PLANES, UVW, code_name
+from .segments import NAN, NAN3
+from .toolpath import ARC, DWELL, LINEAR, RAPID
+
+
+class Motion:
+    def _row(self, kind, p0, p1, rot0, rot1, feed, duration, tol, line,
+             center=NAN3, axis=NAN3, angle=NAN) -> None:
+        self.pending.append((kind, p0[0], p0[1], p0[2], p1[0], p1[1], p1[2],
+                             center[0], center[1], center[2], axis[0], axis[1], axis[2], angle,
+                             rot0[0], rot0[1], rot0[2], rot1[0], rot1[1], rot1[2],
+                             feed, duration, tol, line))
+
+    def _dwell(self, s, words, used, col) -> None:
+        d = self.d
+        if "p" in words:
+            t = words["p"][0] * d.dwell_p_scale
+            used.add("p")
+        elif d.dwell_s and "s" in words:
+            t = words["s"][0]
+        else:
+            raise LineError("G4 dwell needs P (seconds" + (", or S seconds; P is milliseconds" if d.dwell_s else "") + ")", col)
+        if t < 0:
+            raise LineError(f"G4 dwell time {t:g} s is negative", col)
+        p = self.pos
+        self._row(DWELL, p, p, p[3:], p[3:], NAN, t, s.tolerance, self._line)
+
+    def _target(self, s, off, words, g53):
+        """Target of a move: (program position, machine position), from axis and polar words."""
+        u = s.units
+        cur = list(self.pos) if g53 else off.to_program(self.pos, s.coord)
+        prog = list(cur)
+        for k in range(6):
+            letter = AXES[k]
+            if letter in words:
+                v = words[letter][0] * (u if k < 3 else DEG)
+                prog[k] = v if (s.absolute or g53) else cur[k] + v
+        if "@" in words or "^" in words:
+            if "x" in words or "y" in words:
+                raise LineError("polar words @ ^ cannot be mixed with X or Y",
+                                (words.get("@") or words.get("^"))[1])
+            if s.plane != 170:
+                raise LineError("polar words @ ^ work in the XY plane (G17) only",
+                                (words.get("@") or words.get("^"))[1])
+            r0, a0 = math.hypot(cur[0], cur[1]), math.atan2(cur[1], cur[0])
+            r = words["@"][0] * u if "@" in words else (0.0 if s.absolute else r0)
+            a = words["^"][0] * DEG if "^" in words else (0.0 if s.absolute else a0)
+            if s.absolute:
+                r = r if "@" in words else r0
+                a = a if "^" in words else a0
+            else:
+                r, a = r0 + r if "@" in words else r0, a0 + a if "^" in words else a0
+            prog[0], prog[1] = r * math.cos(a), r * math.sin(a)
+        for k, letter in enumerate(UVW):
+            if letter in words:
+                v = words[letter][0] * u
+                new = v if (s.absolute or g53) else self.uvw[k] + v
+                if abs(new - self.uvw[k]) > 1e-12:
+                    raise LineError(f"{letter.upper()} axis motion is not supported "
+                                    "(the toolpath carries X Y Z A B C)", words[letter][1])
+        mach = prog if g53 else off.to_machine(prog, s.coord)
+        return cur, prog, mach
+
+    def _feed(self, s, words, length: float, rot_len: float, col: int):
+        """(feed m/s or rad/s, duration s or nan) of a feed move of the given length."""
+        if s.feed_mode == 930:
+            if "f" not in words:
+                raise LineError("inverse time mode (G93) needs an F word on every feed move", col)
+            f = s.feed
+            if f <= 0:
+                raise LineError("inverse time feed F must be positive", words["f"][1])
+            duration = 60.0 / f
+            return ((length if length > 0 else rot_len) / duration, duration)
+        if s.feed <= 0:
+            raise LineError(f"{code_name('G', s.motion)} needs a feed rate: no F word has been given"
+                            if s.feed == 0 else "feed rate must be positive", col)
+        if s.feed_mode == 950:
+            if s.speed <= 0:
+                raise LineError("feed per revolution (G95) needs a spindle speed S", col)
+            per_min = s.feed * s.speed
+        else:
+            per_min = s.feed
+        scale = s.units if length > 0 else DEG
+        return (per_min * scale / 60.0, NAN)
+
+    def _rapid_to(self, s, mach) -> None:
+        p = self.pos
+        if mach != p:
+            self._row(RAPID, p, mach, p[3:], mach[3:], NAN, NAN, s.tolerance, self._line)
+            self.pos = list(mach)
+
+    def _linear_to(self, s, mach, words, col) -> None:
+        p = self.pos
+        if mach == p:
+            return
+        length = math.dist(p[:3], mach[:3])
+        rot_len = math.dist(p[3:], mach[3:])
+        feed, dur = self._feed(s, words, length, rot_len, col)
+        self._row(LINEAR, p, mach, p[3:], mach[3:], feed, dur, s.tolerance, self._line)
+        self.pos = list(mach)
+
+    def _motion(self, s, off, words, used, line, g53, motion_given) -> None:
+        code = s.motion
+        col = motion_given[1] if motion_given else min(c for _, c in words.values())
+        if g53 and code not in (0, 10):
+            raise LineError("G53 works with G0 or G1 only", col)
+        if g53 and not s.absolute:
+            raise LineError("G53 cannot be used in incremental mode (G91)", col)
+        if code in CYCLES:
+            self._cycle(s, off, words, used, col)
+            return
+        cur, prog, mach = self._target(s, off, words, g53)
+        if code == 0:
+            self._rapid_to(s, mach)
+        elif code == 10:
+            self._linear_to(s, mach, words, col)
+        else:
+            self._arc(s, off, words, used, cur, prog, mach, col, motion_given is not None)
+
+    def _arc(self, s, off, words, used, cur, prog, mach, col, explicit: bool) -> None:
+        (i0, i1, n), (lu, lv), ln = PLANES[s.plane]
+        u = s.units
+        unit_mm = u == MM
+        ccw = s.motion == 30
+        p0 = (cur[i0], cur[i1])
+        in_plane = AXES[i0] in words or AXES[i1] in words or "@" in words or "^" in words
+        if not in_plane and not self.d.full_circle_without_end:
+            raise LineError(f"an arc needs an end point ({AXES[i0].upper()}/{AXES[i1].upper()} words) "
+                            f"in the {self.d.name} dialect", col)
+        p1 = (prog[i0], prog[i1])
+        if ln in words:
+            raise LineError(f"{ln.upper()} word given for an arc in the "
+                            f"{AXES[i0].upper()}{AXES[i1].upper()} plane", words[ln][1])
+        if "r" in words:
+            if lu in words or lv in words:
+                raise LineError("an arc takes either R or I/J/K centre words, not both", words["r"][1])
+            r = words["r"][0] * u
+            c = arcs.center_from_radius([x / u for x in p0], [x / u for x in p1], r / u, ccw,
+                                        unit_mm, words["r"][1])
+            c = (c[0] * u, c[1] * u)
+            used.add("r")
+        else:
+            if lu not in words and lv not in words:
+                raise LineError(f"an arc in the {AXES[i0].upper()}{AXES[i1].upper()} plane needs "
+                                f"{lu.upper()} or {lv.upper()} (centre) or R (radius)"
+                                + ("" if explicit else
+                                   f"; {code_name('G', s.motion)} is still the active motion mode"), col)
+            if s.arc_absolute:
+                if lu not in words or lv not in words:
+                    raise LineError(f"G90.1 absolute arc centres need both {lu.upper()} and {lv.upper()}", col)
+                c = (words[lu][0] * u, words[lv][0] * u)
+            else:
+                c = (p0[0] + (words[lu][0] * u if lu in words else 0.0),
+                     p0[1] + (words[lv][0] * u if lv in words else 0.0))
+            used.update((lu, lv))
+            arcs.check_radius([x / u for x in p0], [x / u for x in p1], [x / u for x in c],
+                              unit_mm, self.d.radius_rule, col)
+        turns = 1
+        if "p" in words:
+            pv, pc = words["p"]
+            if pv < 1 or pv != int(pv):
+                raise LineError(f"arc turns P{pv:g} must be a positive integer", pc)
+            turns = int(pv)
+            used.add("p")
+        angle = arcs.sweep(p0, p1, c, ccw, turns)
+        c3 = list(cur)
+        c3[i0], c3[i1] = c
+        center = off.to_machine(c3, s.coord)[:3]
+        normal = [0.0, 0.0, 0.0]
+        normal[n] = 1.0 if ccw else -1.0
+        axis = off.rotate_vector(tuple(normal), s.coord)
+        r0 = math.hypot(p0[0] - c[0], p0[1] - c[1])
+        r1 = math.hypot(p1[0] - c[0], p1[1] - c[1])
+        length = math.hypot(0.5 * (r0 + r1) * angle, prog[n] - cur[n])
+        rot_len = math.dist(cur[3:], prog[3:])
+        feed, dur = self._feed(s, words, length, rot_len, col)
+        p = self.pos
+        self._row(ARC, p, mach, p[3:], mach[3:], feed, dur, s.tolerance, self._line,
+                  center, axis, angle)
+        self.pos = list(mach)
+
+    def _cycle(self, s, off, words, used, col) -> None:
+        code = s.motion
+        (i0, i1, n), _, _ = PLANES[s.plane]
+        u = s.units
+        if any(k in words for k in "abc"):
+            raise LineError("rotary axis words are not allowed in a canned cycle",
+                            next(words[k][1] for k in "abc" if k in words))
+        entering = self.state.motion != code
+        nletter = AXES[n]
+        if "r" in words:
+            s.cycle_r = words["r"][0] * u
+        elif entering or s.cycle_r is None:
+            raise LineError(f"{code_name('G', code)} needs R (the retract plane)", col)
+        if nletter in words:
+            s.cycle_z = words[nletter][0] * u
+        elif entering or s.cycle_z is None:
+            raise LineError(f"{code_name('G', code)} needs {nletter.upper()} (the hole bottom)", col)
+        used.update(("r", nletter))
+        dwell = 0.0
+        if code in (820, 860, 880, 890):
+            if "p" in words:
+                s.cycle_p = words["p"][0]
+            if s.cycle_p is None:
+                raise LineError(f"{code_name('G', code)} needs P (the dwell in seconds)", col)
+            dwell = s.cycle_p
+            used.add("p")
+        peck = 0.0
+        if code in (730, 830):
+            if "q" in words:
+                if words["q"][0] <= 0:
+                    raise LineError(f"{code_name('G', code)} peck Q must be positive", words["q"][1])
+                s.cycle_q = words["q"][0] * u
+            if s.cycle_q is None:
+                raise LineError(f"{code_name('G', code)} needs Q (the peck depth)", col)
+            peck = s.cycle_q
+            used.add("q")
+        repeats = 1
+        if "l" in words:
+            lv, lc = words["l"]
+            if lv < 1 or lv != int(lv):
+                raise LineError(f"canned cycle repeat L{lv:g} must be a positive integer", lc)
+            repeats = int(lv)
+            used.add("l")
+        cur = off.to_program(self.pos, s.coord)
+        old = cur[n]
+        if s.absolute:
+            r, bottom = s.cycle_r, s.cycle_z
+        else:
+            r = old + s.cycle_r
+            bottom = r + s.cycle_z
+        if bottom > r:
+            raise LineError(f"canned cycle bottom {nletter.upper()}{bottom / u:g} is above the "
+                            f"R plane {r / u:g}", col)
+        clear = r if s.retract == 990 else max(r, old)
+        holes = []
+        probe = list(cur)
+        step_words = {k: v for k, v in words.items() if k in (AXES[i0], AXES[i1], "@", "^")}
+        probe_pos = self.pos
+        for _ in range(repeats):
+            _, prog, mach = self._target(s, off, step_words, False)
+            holes.append((prog[i0], prog[i1]))
+            probe[i0], probe[i1] = prog[i0], prog[i1]
+            self.pos = off.to_machine(probe, s.coord)
+        self.pos = probe_pos
+        moves = cycles.cycle_moves(code, (i0, i1, n), cur[:3], holes, r, bottom, clear, dwell, peck)
+        rot = cur[3:]
+        for kind, arg in moves:
+            if kind == "dwell":
+                p = self.pos
+                self._row(DWELL, p, p, p[3:], p[3:], NAN, arg, s.tolerance, self._line)
+            elif kind == "event":
+                self._event(self._line, arg, None, code_name("G", code), pending=True)
+            else:
+                mach = off.to_machine(list(arg) + rot, s.coord)
+                if kind == "rapid":
+                    self._rapid_to(s, mach)
+                else:
+                    self._linear_to(s, mach, words, col)
