@@ -95,7 +95,17 @@ class Machine:
         self.home = spec.home if spec.home is not None else self.limits.position.mean(axis=1)
         if len(self.home) != n:
             raise MachineError(spec.file, f"home has {len(self.home)} values for {n} joints")
+        lo, hi = self.limits.position.T
+        if np.any((self.home < lo) | (self.home > hi)):
+            j = int(np.argmax((self.home < lo) | (self.home > hi)))
+            raise MachineError(spec.file, f"home of joint {self.joint_names[j]} is {self.home[j]:g}, "
+                                          f"outside its position limits [{lo[j]:g}, {hi[j]:g}]")
+        if self.kin.branch_names:
+            self.kin.branch_index(self.home, spec.config)  # a named config must exist
         self.work_T_base = inverse(spec.base_T_work)
+        if spec.config is not None and not self.kin.branch_names:
+            raise MachineError(spec.file, f"config {spec.config!r}: numerical IK has no named branches; "
+                                          f"its configuration follows home = {list(self.home)}")
         if spec.tool_rotation == "free" and 5 in self.kin.task_rows and not self.kin.branch_names:
             raise MachineError(spec.file, "tool_rotation = \"free\" needs closed-form kinematics (numerical IK keeps the rotation fixed)")
         self._tool_T_flange = inverse(spec.flange_T_tool)

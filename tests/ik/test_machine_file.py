@@ -29,6 +29,7 @@ MILL = (DATA / "mill3.toml").read_text().replace('urdf = "mill3.urdf"', f'urdf =
     (lambda s: s.replace('tool_frame = "tool0"', 'tool_frame = "nose"'), "tool_frame 'nose' is not a frame"),
     (lambda s: s.replace("home = [0.3, 0.2, 0.0]", "home = [0.3, 0.2]"), "home must be a list of 3"),
     (lambda s: s.replace("[work]", "[work"), "not valid TOML"),
+    (lambda s: s.replace("home = [0.3, 0.2, 0.0]", "home = [0.3, 0.2, 0.1]"), "home of joint z is 0.1, outside"),
 ])
 def test_bad_file(tmp_path, edit, words):
     f = write(tmp_path, edit(MILL))
@@ -53,3 +54,9 @@ def test_overrides_place_the_work_frame_and_tool():
         ik.load_machine("mill3", work_origin=[0.1, 0.2])
     with pytest.raises(ik.MachineError):
         ik.load_machine("mill3", tool_rotation="loose")
+
+
+def test_numerical_ik_has_no_named_configs():
+    with pytest.raises(ik.MachineError) as e:
+        ik.load_machine("panda", config="elbow-up")
+    assert "no named branches" in str(e.value)

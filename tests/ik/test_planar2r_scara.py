@@ -69,5 +69,5 @@ def test_scara_refuses_a_tilted_tool():
 
 def test_unknown_config_names_the_branches():
     with pytest.raises(ik.MachineError) as e:
-        ik.load_machine("planar2r", config="elbow-sideways").to_dict()
+        ik.load_machine("planar2r", config="elbow-sideways")
     assert "elbow-up, elbow-down" in str(e.value)
