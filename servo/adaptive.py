@@ -13,7 +13,10 @@ to non-physical inertias and M̂ indefinite within a second: the estimate must
 stay in a physical family.)  P solves PA + AᵀP = -2I for A = [[0, I], [-K_p, -K_v]]; with diagonal gains it
 decouples per joint and BᵀP[e; ė] = e/k_p + (1 + 1/k_p) ė/k_v.  θ̈ in Y is the
 backward difference of the measured θ̇, so each update uses the previous
-period's state and error.
+period's state and error.  The estimate is projected onto m̂ ≥ -m_tool (the
+tool body keeps a non-negative mass, so M̂ stays positive definite); the
+projection never moves it away from a physical truth, so the Lyapunov argument
+stands.
 """
 from __future__ import annotations
 
@@ -21,7 +24,10 @@ import numpy as np
 
 from servo.gains import diagonal
 
-DEFAULT_GAMMA = 1000.0  # kg per unit of ∫ Yᵀ M̂⁻¹ BᵀPx dt; the UR5 learns 2 kg in ~0.5 s
+#: kg per unit of ∫ Yᵀ M̂⁻¹ BᵀPx dt.  On the UR5 (K_p = 400, K_v = 40) 300 learns 0.5-5 kg to 90 %
+#: within ~2 s on the samples; from ~600 up the sampled loop oscillates while the estimate is
+#: near zero, because M̂⁻¹ of the 0.19 kg wrist body amplifies the update.
+DEFAULT_GAMMA = 300.0
 
 
 def lyapunov_rows(kp: np.ndarray, kv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -72,7 +78,7 @@ class AdaptiveComputedTorque:
             return
         qdd = (qd - qd0) / (t - t0)
         Y = pin.computeJointTorqueRegressor(self.model, self.data, q0, qd0, qdd)[:, self.columns] @ self.unit_payload
-        self.estimates = self.estimates + (t - t0) * self.gamma * (Y @ s0)
+        self.estimates = np.maximum(self.estimates + (t - t0) * self.gamma * (Y @ s0), -self.nominal[0])
         self.model.inertias[self.body] = pin.Inertia.FromDynamicParameters(
             self.nominal + self.unit_payload * self.estimates[0])
 

@@ -53,7 +53,8 @@ def load_reference(source: str, machine, dialect: str):
 @click.option("--machine", "-m", default="ur5", show_default=True,
               help="Built-in machine name or machine TOML file; it must have dynamics (a URDF with inertias).")
 @click.option("--controller", "-c", type=click.Choice(CONTROLLER_NAMES), default="computed-torque",
-              show_default=True, help="Control law (the notes' joint-space, workspace or adaptive laws).")
+              show_default=True, help="Control law of the notes.  pd and workspace-pd have no gravity term: "
+              "on an arm under gravity they sag (that is the lesson of pd-gravity and the augmented laws).")
 @click.option("--kp", type=FloatList(), help="K_p: one value or one per joint/task row "
               "(N·m/rad for pd*, 1/s² for computed-torque and adaptive, N/m for workspace*).")
 @click.option("--kv", type=FloatList(), help="K_v, as --kp (units per second).")
@@ -75,6 +76,8 @@ def load_reference(source: str, machine, dialect: str):
               help="Plant integrator, torque held over each servo period: midpoint (2nd order), euler (fast, 1st order), rk4.")
 @click.option("--settle", default=0.0, show_default=True, type=click.FloatRange(min=0),
               help="Seconds to keep simulating after the trajectory ends (holding its end).")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True),
+              help="Simulate only the first DURATION seconds (default: the whole trajectory + --settle).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), help="Write the JSON report.")
 @click.option("--html", "html_path", type=click.Path(dir_okay=False), help="Write a self-contained HTML page.")
 @click.option("--dialect", type=click.Choice(["linuxcnc", "grbl", "marlin"]), default="linuxcnc",
@@ -82,7 +85,7 @@ def load_reference(source: str, machine, dialect: str):
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 @input_errors("source")
 def command(source, machine, controller, kp, kv, bandwidth, payload_error, viscous, coulomb, encoder_counts,
-            gamma, rate, integrator, settle, report_path, html_path, dialect, quiet):
+            gamma, rate, integrator, settle, duration, report_path, html_path, dialect, quiet):
     """Track PROGRAM.nc (compiled first) or a TRAJECTORY file (.csv/.json/.npz) with a servo law
     on the machine's rigid-body dynamics M(θ)θ̈ + C(θ,θ̇)θ̇ + N(θ) = τ.
 
@@ -125,7 +128,7 @@ def command(source, machine, controller, kp, kv, bandwidth, payload_error, visco
         raise click.BadParameter(str(err)) from err
     servo_rate = rate or m.servo_rate
     t0 = time.perf_counter()
-    result = simulate(plant, ctrl, traj, servo_rate, duration=traj.duration + settle, integrator=integrator,
+    result = simulate(plant, ctrl, traj, servo_rate, duration=duration or traj.duration + settle, integrator=integrator,
                       encoder_resolution=plant.encoder_resolution(encoder_counts) if encoder_counts else None)
     wall = time.perf_counter() - t0
     extra = {"source": str(source), "machine": m.name, "integrator": integrator,

@@ -69,6 +69,12 @@ def test_gcode_program_is_compiled_then_tracked(tmp_path):
     assert doc["contour_error_text"] in ("G0 X10 Y10 Z5", "G1 X14 F1200")
 
 
+def test_duration_limits_the_run(traj_file, tmp_path):
+    out = tmp_path / "d.json"
+    assert run(traj_file, "--duration", 0.4, "--rate", 1000, "--report", out, "-q").exit_code == 0
+    assert json.loads(out.read_text())["duration"] == pytest.approx(0.4)
+
+
 def test_saturating_gains_exit_1_and_say_so(traj_file):
     res = run(traj_file, "--controller", "pd", "--kp", 1e5, "--kv", 1e3, "--rate", 1000)
     assert res.exit_code == 1 and "SATURATED" in res.output
