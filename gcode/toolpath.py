@@ -15,6 +15,12 @@ KIND_NAMES = ("rapid", "linear", "arc", "dwell")
 
 #: Two tangents closer than this angle (rad) meet smoothly; a larger turn is a corner.
 SMOOTH_ANGLE = np.deg2rad(0.5)
+#: Where the curvature jumps at a smooth junction (line into arc), the steps next to
+#: it are halved up to MAX_LADDER times, so that a C² spline through the via points
+#: changes curvature within a short stretch; a step of length ℓ then bows about
+#: LADDER_BOW · Δκ · ℓ² (the peak of the quintic's end-curvature basis function).
+MAX_LADDER = 12
+LADDER_BOW = 0.0117
 
 
 @dataclass(frozen=True)
@@ -166,6 +172,66 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
+def _end_states(tp: Toolpath, geo: "_ArcGeometry | None", arcs: np.ndarray):
+    """Unit tangents and curvature vectors at the start and end of every segment."""
+    n = len(tp)
+    t0 = _unit(tp.end - tp.start)
+    t1 = t0.copy()
+    k0, k1 = np.zeros((n, 3)), np.zeros((n, 3))
+    if geo is not None:
+        ia = np.arange(arcs.size)
+        for s_end, t_out, k_out in ((0.0, t0, k0), (1.0, t1, k1)):
+            pos, tan = geo.point_and_tangent(ia, np.full(arcs.size, s_end))
+            radial = pos - geo.center
+            radial -= np.einsum("ij,ij->i", radial, geo.axis)[:, None] * geo.axis
+            r = np.linalg.norm(radial, axis=1)
+            t_out[arcs] = tan
+            k_out[arcs] = -np.divide(radial, (r * r)[:, None], out=np.zeros_like(radial), where=r[:, None] > 0)
+    return t0, t1, k0, k1
+
+
+def _junctions(tp: Toolpath, moving: np.ndarray, t0, t1):
+    """For each moving row: the next moving row (-1 if none) and whether the path is smooth into it."""
+    rows = np.flatnonzero(moving)
+    nxt = np.full(len(tp), -1)
+    nxt[rows[:-1]] = rows[1:]
+    smooth = np.zeros(len(tp), bool)
+    a, b = rows[:-1], rows[1:]
+    same_kind = (tp.kind[a] == RAPID) == (tp.kind[b] == RAPID)
+    cosang = np.einsum("ij,ij->i", t1[a], t0[b])
+    smooth[a] = same_kind & (b == a + 1) & (cosang >= np.cos(SMOOTH_ANGLE))
+    return nxt, smooth
+
+
+def _ladder_depth(curvature_jump, step, chord_tol) -> np.ndarray:
+    """Halvings of the step next to a smooth junction so that the path spline's curvature
+    change there (over a step of length ℓ it bows by about LADDER_BOW·Δκ·ℓ²) stays within chord_tol."""
+    with np.errstate(divide="ignore"):
+        ell = np.sqrt(chord_tol / (LADDER_BOW * curvature_jump))
+        depth = np.ceil(np.log2(np.maximum(step / ell, 1.0)))
+    return np.clip(np.where(np.isfinite(depth), depth, 0), 0, MAX_LADDER).astype(np.int64)
+
+
+def _fractions(steps: np.ndarray, lead: np.ndarray, trail: np.ndarray):
+    """(row, fraction) of every via point: uniform steps, plus geometric ladders of
+    ``lead`` points after the start and ``trail`` points before the end of each row."""
+    n = steps.size
+    seg = np.repeat(np.arange(n), steps)
+    first = np.cumsum(steps) - steps
+    s = (np.arange(seg.size) - first[seg] + 1) / np.maximum(steps[seg], 1)
+    extra_rows, extra_s = [seg], [s]
+    for depth, from_end in ((lead, False), (trail, True)):
+        rows = np.repeat(np.arange(n), depth)
+        j = np.arange(rows.size) - (np.cumsum(depth) - depth)[rows] + 1
+        f = 2.0 ** -j / steps[rows]
+        extra_rows.append(rows)
+        extra_s.append(1.0 - f if from_end else f)
+    seg = np.concatenate(extra_rows)
+    s = np.concatenate(extra_s)
+    order = np.lexsort((s, seg))
+    return seg[order], s[order]
+
+
 def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
                 min_steps: np.ndarray | None) -> ViaPoints:
     if chord_tol <= 0:
@@ -185,14 +251,20 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
     if min_steps is not None:
         steps = np.where(moving, np.maximum(steps, min_steps), 0).astype(np.int64)
 
-    seg = np.repeat(np.arange(n), steps)
-    first = np.cumsum(steps) - steps
-    k = np.arange(seg.size) - first[seg] + 1
-    s = k / steps[seg]
+    t0, t1, k0, k1 = _end_states(tp, geo, arcs)
+    nxt, smooth = _junctions(tp, moving, t0, t1)
+    trail = np.zeros(n, np.int64)
+    lead = np.zeros(n, np.int64)
+    a = np.flatnonzero(smooth)
+    if a.size:
+        b = nxt[a]
+        jump = np.linalg.norm(k1[a] - k0[b], axis=1)
+        trail[a] = _ladder_depth(jump, length[a] / steps[a], chord_tol)
+        lead[b] = _ladder_depth(jump, length[b] / steps[b], chord_tol)
+    seg, s = _fractions(steps, lead, trail)
 
-    lin = tp.start[seg] + (tp.end[seg] - tp.start[seg]) * s[:, None]
-    tan = _unit(tp.end - tp.start)[seg]
-    pos = lin
+    pos = tp.start[seg] + (tp.end[seg] - tp.start[seg]) * s[:, None]
+    tan = t0[seg].copy()
     if geo is not None:
         arc_of = np.full(n, -1)
         arc_of[arcs] = np.arange(arcs.size)
@@ -206,40 +278,22 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
     # A pure rotary move: the path parameter is the angle (LinuxCNC's feed rule).
     pure_rot = (length[seg] == 0) & np.any(rot_rate != 0, axis=1)
     if pure_rot.any():
-        d = (tp.rotary_end - tp.rotary_start)[seg[pure_rot]]
-        rot_rate[pure_rot] = _unit(d)
-    # Tangent at the start of each segment's first step (for junction smoothness).
-    t_start = _unit(tp.end - tp.start)
-    if geo is not None:
-        _, t0 = geo.point_and_tangent(np.arange(arcs.size), np.zeros(arcs.size))
-        t_start[arcs] = t0
+        rot_rate[pure_rot] = _unit((tp.rotary_end - tp.rotary_start)[seg[pure_rot]])
 
     feed = tp.feed[seg]
     speed = np.where(tp.kind[seg] == RAPID, np.inf, feed)
-    # Junctions: the last step of a segment meets the first step of the next moving one.
-    last = (k == steps[seg])
-    m = seg.size
-    tangent = tan.copy()
-    speed = speed.copy()
-    if m:
-        nxt_seg = np.append(seg[1:], -1)
-        junction = np.flatnonzero(last)
-        nxt = nxt_seg[junction]
-        has_next = nxt >= 0
-        smooth = np.zeros(junction.size, dtype=bool)
-        jn, nx = junction[has_next], nxt[has_next]
-        same_kind = (tp.kind[seg[jn]] == RAPID) == (tp.kind[nx] == RAPID)
-        no_dwell_between = nx == seg[jn] + 1
-        cosang = np.einsum("ij,ij->i", tan[jn], t_start[nx])
-        smooth[has_next] = same_kind & no_dwell_between & (cosang >= np.cos(SMOOTH_ANGLE))
-        nxt_speed = np.where(tp.kind[nx] == RAPID, np.inf, tp.feed[nx])
-        jspeed = np.zeros(junction.size)
-        jspeed[has_next] = np.fmin(speed[jn], nxt_speed)
-        speed[junction] = np.where(smooth, jspeed, 0.0)
-        tangent[junction[~smooth]] = 0.0
+    # Junctions: the last point of a row meets the next moving row.
+    end = np.flatnonzero(s == 1.0)
+    row = seg[end]
+    nx = nxt[row]
+    nxt_speed = np.where(nx >= 0, np.where(tp.kind[np.maximum(nx, 0)] == RAPID, np.inf, tp.feed[np.maximum(nx, 0)]), 0.0)
+    speed[end] = np.where(smooth[row], np.fmin(speed[end], nxt_speed), 0.0)
+    tangent = tan
+    tangent[end[~smooth[row]]] = 0.0
     zero_t = ~np.any(tangent != 0, axis=1) & ~pure_rot
     rot_rate[zero_t] = 0.0
     speed[zero_t] = 0.0
+    m = seg.size
 
     dwell = np.zeros(m + 1)
     dw = np.flatnonzero(tp.kind == DWELL)

@@ -10,8 +10,7 @@ import gcode
 from ik.jointpath import JointPath
 from planner.blend import blend_corners
 from planner.densify import chord_deviation, refine_steps
-from planner.lookahead import SpeedPlan
-from planner.plan import PlanOptions, plan
+from planner.plan import Plan, PlanOptions, plan
 from planner.topp import topp_bound
 from planner.trajectory import Trajectory
 from planner.verify import Report, verify
@@ -29,7 +28,7 @@ class CompileOptions:
     chord_tol: float = CHORD_TOL
     max_step: float = MAX_STEP
     dialect: str = "linuxcnc"
-    method: str = "ruckig"
+    method: str = "double-s"
     topp_bound: bool = True
 
 
@@ -39,7 +38,7 @@ class Compiled:
     via: gcode.ViaPoints
     joint_path: JointPath
     trajectory: Trajectory
-    speeds: SpeedPlan
+    plan: Plan
     report: Report
     topp_bound: float | None  # s: the vel/acc time-optimal cycle along the same path
 
@@ -61,8 +60,6 @@ def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step)
         via = toolpath.discretize(options.chord_tol, max_step, min_steps)
         jp = machine.solve(via)
         planned = plan(jp, machine.limits, PlanOptions(method=options.method))
-        if machine.kinematics == "cartesian" and options.method == "ruckig":
-            break  # phase-synchronised straight joint lines are straight tool lines
         dev = chord_deviation(planned.trajectory, planned.via_times, via.position, machine.tool_position)
         rows = via.segment[1:]
         over = dev > tol[rows] - options.chord_tol
@@ -82,5 +79,5 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step)
     report = verify(planned.trajectory, machine.limits, machine_torque(machine))
     bound = topp_bound(jp, machine.limits) if options.topp_bound else None
-    return Compiled(program, via, jp, planned.trajectory, planned.speeds, report, bound)
+    return Compiled(program, via, jp, planned.trajectory, planned, report, bound)
 

@@ -1,104 +1,157 @@
-"""Path speed at the via points: the programmed speed, capped by joint limits and look-ahead.
+"""Path-speed bounds per planning unit and jerk-aware look-ahead of the junction speeds.
 
-The path parameter s is tool-path length; at via point i the joints move along
-dq/ds_i (from the IK stage), so a path speed ṡ gives θ̇ = ṡ · dq/ds and, at
-constant ṡ, θ̈ = ṡ² · d²q/ds².  The speed at every via point is capped by the
-programmed speed, by the joint velocity limits and by the curvature of the
-joint path against the acceleration limits; then a backward and a forward pass
-(grbl/Klipper's v² ≤ v_next² + 2·a·d, here with the path acceleration that no
-joint's acceleration limit forbids) makes every change of speed reachable
-within its segment.  Each cap that binds is recorded with its joint, so a
-report can say why the feed was lowered.
+All joints follow q(s(t)), so with q' = dq/ds, q'' and q''' of the path spline
+  q̇ = q'ṡ,   q̈ = q''ṡ² + q's̈,   q⃛ = q'''ṡ³ + 3q''ṡs̈ + q's⃛.
+The speed cap keeps at least half of each joint's acceleration bound for q's̈
+and a third of its jerk bound for q's⃛; the path acceleration and jerk bounds
+then take what the curvature terms leave at that speed.  That gives every unit
+(one toolpath segment) a path-speed cap V, a path acceleration bound A and a
+path jerk bound J, each with the joint that sets it.  The junction speeds are
+then made reachable by backward and forward passes in the manner of grbl and
+Klipper, but with the jerk-limited distance needed to change speed,
+D(v0, v1) = (v0 + v1)/2 · T(|v1 − v0|), instead of v² = v0² + 2aD.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-#: Share of each joint's acceleration bound the look-ahead may spend on path
-#: acceleration (s̈ · dq/ds); the rest is left for curvature (ṡ² · d²q/ds²) and jerk.
 ACCEL_SHARE = 0.5
+JERK_SHARE = 1.0 / 3.0
+#: Consecutive intervals whose speed caps differ by less than this factor share a unit.
+UNIT_SPREAD = 1.25
+#: Junctions are planned this much inside the distance that would just suffice.
+DISTANCE_MARGIN = 1e-6
 
-PROGRAMMED, JOINT_VELOCITY, CURVATURE, LOOKAHEAD = 0, 1, 2, 3
-REASONS = ("programmed", "joint velocity limit", "joint acceleration limit on the curve",
-           "acceleration limit: slowing for what follows")
+PROGRAMMED, JOINT_VELOCITY, CURVATURE, JERK_CURVATURE, LOOKAHEAD = range(5)
+REASONS = ("programmed feed", "joint velocity limit", "joint acceleration limit on the curve",
+           "joint jerk limit on the curve", "room to change speed")
 
 
 @dataclass(frozen=True)
-class SpeedPlan:
-    """Path speed at each via point and what set it.
+class UnitBounds:
+    """Per unit: speed cap V, path acceleration A and jerk J; the reason and joint setting V."""
 
-    speed: (m,) ṡ; programmed: (m,) what the program asked (inf: rapid);
-    reason: (m,) PROGRAMMED | JOINT_VELOCITY | CURVATURE | LOOKAHEAD;
-    joint: (m,) the joint whose limit binds (-1 where the program's speed holds).
-    """
-
-    speed: np.ndarray
+    V: np.ndarray
+    A: np.ndarray
+    J: np.ndarray
     programmed: np.ndarray
     reason: np.ndarray
     joint: np.ndarray
 
 
-def segment_slopes(q: np.ndarray, dq_ds: np.ndarray, ds: np.ndarray) -> np.ndarray:
-    """(m-1, n) steepest |dq/ds| of each joint along each segment: both ends and the chord."""
-    d = np.abs(dq_ds)
-    chord = np.divide(np.abs(np.diff(q, axis=0)), ds[:, None],
-                      out=np.zeros((q.shape[0] - 1, q.shape[1])), where=ds[:, None] > 0)
-    return np.maximum(np.maximum(d[:-1], d[1:]), chord)
+@dataclass(frozen=True)
+class IntervalBounds:
+    """Per via interval: speed cap V, path acceleration A and jerk J; reason and joint setting V."""
+
+    V: np.ndarray
+    A: np.ndarray
+    J: np.ndarray
+    reason: np.ndarray
+    joint: np.ndarray
 
 
-def _cap(bound: np.ndarray, rate: np.ndarray, power: float) -> tuple[np.ndarray, np.ndarray]:
-    """Largest ṡ with ṡ^power · rate_j ≤ bound_j for every joint, and the binding joint."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        per_joint = np.where(rate > 0, (bound / rate) ** (1.0 / power), np.inf)
-    return per_joint.min(axis=1), per_joint.argmin(axis=1)
+def interval_bounds(slope, curv, curv3, programmed, vmax, amax, jmax) -> IntervalBounds:
+    """Bounds of each via interval from its largest |q'|, |q''|, |q'''| per joint (k, n)
+    and its programmed speed (k,) (inf for rapids).
 
-
-def via_speeds(q: np.ndarray, dq_ds: np.ndarray, speed: np.ndarray, ds: np.ndarray,
-               vmax: np.ndarray, amax: np.ndarray) -> SpeedPlan:
-    """Path speed ṡ at each via point, 0 at stops.
-
-    q, dq_ds: (m, n); speed: (m,) programmed speed (inf: as fast as allowed);
-    ds: (m-1,) path length of each segment; vmax, amax: (n,) joint bounds.
+    The speed cap V leaves each joint at least ACCEL_SHARE of its acceleration
+    and JERK_SHARE of its jerk for the path's own acceleration and jerk; then
+    A and J get whatever the curvature terms leave at speed V (all of it on a
+    straight line).
     """
-    m = q.shape[0]
-    programmed = np.asarray(speed, float)
-    reason = np.full(m, PROGRAMMED)
-    joint = np.full(m, -1)
-    if m < 2:
-        return SpeedPlan(np.zeros(m), programmed, reason, joint)
-    d = np.abs(dq_ds)
-    v = programmed.copy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        A_share = np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf).min(axis=1)
+        caps = np.stack([
+            np.broadcast_to(programmed[:, None], slope.shape),
+            np.where(slope > 0, vmax / slope, np.inf),
+            np.where(curv > 0, np.sqrt((1 - ACCEL_SHARE) * amax / curv), np.inf),
+            np.minimum(np.where(curv3 > 0, np.cbrt(JERK_SHARE * jmax / curv3), np.inf),
+                       np.where(curv > 0, JERK_SHARE * jmax / (3 * curv * A_share[:, None]), np.inf)),
+        ])  # (4, k, n)
+        per_reason = caps.min(axis=2)
+        V = per_reason.min(axis=0)
+        Vc = np.where(np.isfinite(V), V, 0.0)[:, None]
+        A = np.where(slope > 0, (amax - curv * Vc ** 2) / slope, np.inf).min(axis=1)
+        A = np.maximum(A, A_share)
+        J = np.where(slope > 0, (jmax - curv3 * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope, np.inf).min(axis=1)
+        J = np.maximum(J, np.where(slope > 0, JERK_SHARE * jmax / slope, np.inf).min(axis=1))
+    reason = per_reason.argmin(axis=0)
+    k = np.arange(slope.shape[0])
+    joint = np.where(reason == PROGRAMMED, -1, caps[reason, k].argmin(axis=1))
+    return IntervalBounds(V, A, J, reason, joint)
 
-    def apply(cap, which, code):
-        lower = cap < v
-        v[lower] = cap[lower]
-        reason[lower] = code
-        joint[lower] = which[lower]
 
-    apply(*_cap(vmax[None, :], d, 1.0), JOINT_VELOCITY)
-    # d²q/ds² by central differences where the path runs smoothly through the point.
-    moving = np.any(dq_ds != 0, axis=1)
-    curv = np.zeros_like(d)
-    inner = np.flatnonzero(moving[1:-1] & moving[:-2] & moving[2:]) + 1
-    span = ds[inner - 1] + ds[inner]
-    ok = span > 0
-    inner, span = inner[ok], span[ok]
-    curv[inner] = np.abs(dq_ds[inner + 1] - dq_ds[inner - 1]) / span[:, None]
-    apply(*_cap((1.0 - ACCEL_SHARE) * amax[None, :], curv, 2.0), CURVATURE)
-    v = np.where(np.isfinite(v), v, 0.0)  # no direction known: stop
+def planning_units(row: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Unit of each via interval: runs of one toolpath row whose speed caps stay within
+    a factor UNIT_SPREAD, so one slow spot does not slow a whole segment."""
+    band = np.floor(np.log(np.clip(V, 1e-12, 1e12)) / np.log(UNIT_SPREAD))
+    new = (row[1:] != row[:-1]) | (band[1:] != band[:-1])
+    return np.concatenate([[0], np.cumsum(new)])
 
-    slope = segment_slopes(q, dq_ds, ds)
-    acc, acc_joint = _cap(ACCEL_SHARE * amax[None, :], slope, 1.0)
-    two_ad = 2.0 * np.where(np.isfinite(acc), acc, 0.0) * ds
-    v2 = v * v
-    for i in range(m - 2, -1, -1):  # backward: able to slow down for what comes
-        if v2[i + 1] + two_ad[i] < v2[i]:
-            v2[i] = v2[i + 1] + two_ad[i]
-            reason[i], joint[i] = LOOKAHEAD, acc_joint[i]
-    for i in range(1, m):  # forward: able to speed up from what came
-        if v2[i - 1] + two_ad[i - 1] < v2[i]:
-            v2[i] = v2[i - 1] + two_ad[i - 1]
-            reason[i], joint[i] = LOOKAHEAD, acc_joint[i - 1]
-    return SpeedPlan(np.sqrt(v2), programmed, reason, joint)
+
+def unit_bounds(ib: IntervalBounds, programmed: np.ndarray, unit: np.ndarray, n_units: int) -> UnitBounds:
+    """The tightest interval bounds of each unit, with the reason and joint of its speed cap."""
+    V = np.full(n_units, np.inf)
+    np.minimum.at(V, unit, ib.V)
+    A = np.full(n_units, np.inf)
+    np.minimum.at(A, unit, ib.A)
+    J = np.full(n_units, np.inf)
+    np.minimum.at(J, unit, ib.J)
+    prog = np.full(n_units, np.inf)
+    np.minimum.at(prog, unit, programmed)
+    first = np.full(n_units, -1)
+    hit = np.flatnonzero(ib.V == V[unit])[::-1]
+    first[unit[hit]] = hit  # the first interval that sets each unit's cap
+    ok = first >= 0
+    reason = np.full(n_units, PROGRAMMED)
+    joint = np.full(n_units, -1)
+    reason[ok], joint[ok] = ib.reason[first[ok]], ib.joint[first[ok]]
+    return UnitBounds(V, A, J, prog, reason, joint)
+
+
+def change_time(dv: float, A: float, J: float) -> float:
+    """Shortest time to change speed by dv from and to zero path acceleration."""
+    if dv <= 0:
+        return 0.0
+    if dv * J <= A * A:
+        return 2.0 * math.sqrt(dv / J)
+    return dv / A + A / J
+
+
+def reachable(v0: float, L: float, A: float, J: float) -> float:
+    """Highest speed reachable from v0 within distance L (closed form of D(v0, v) = L)."""
+    if L <= 0 or A <= 0 or J <= 0:
+        return v0
+    if not math.isfinite(J):
+        return math.sqrt(v0 * v0 + 2.0 * A * L) if math.isfinite(A) else math.inf
+    if not math.isfinite(A):
+        A = 1e300 ** 0.25  # jerk alone limits
+    # small change (A not reached): x³ + 2·v0·x − L·√J = 0 with x = √Δv (Cardano, one real root)
+    p, q = 2.0 * v0, -L * math.sqrt(J)
+    r = math.sqrt(q * q / 4.0 + p ** 3 / 27.0)
+    x = math.copysign(abs(-q / 2 + r) ** (1 / 3), -q / 2 + r) + math.copysign(abs(-q / 2 - r) ** (1 / 3), -q / 2 - r)
+    dv = x * x
+    if dv * J > A * A:  # A reached: (v0 + Δv/2)(Δv/A + A/J) = L
+        b = v0 / A + A / (2.0 * J)
+        dv = A * (-b + math.sqrt(b * b - 2.0 * (v0 * A / J - L) / A))
+    return v0 + max(dv, 0.0)
+
+
+def junction_speeds(limit: np.ndarray, L: np.ndarray, A: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Speeds at the u+1 unit junctions, each at most ``limit``, such that every unit can
+    change from its start to its end speed within its length; and where look-ahead lowered them."""
+    v = np.array(limit, float)
+    lowered = np.zeros(v.size, bool)
+    Lm = L * (1.0 - DISTANCE_MARGIN)
+    for u in range(L.size - 1, -1, -1):  # backward: able to slow down for what comes
+        r = reachable(v[u + 1], Lm[u], A[u], J[u])
+        if r < v[u]:
+            v[u], lowered[u] = r, True
+    for u in range(L.size):  # forward: able to speed up from what came
+        r = reachable(v[u], Lm[u], A[u], J[u])
+        if r < v[u + 1]:
+            v[u + 1], lowered[u + 1] = r, True
+    return v, lowered

@@ -1,4 +1,18 @@
-"""Time a joint path: via speeds from look-ahead, then one jerk-limited segment per pair of via points."""
+"""Time a joint path: every joint follows q(s(t)), the path spline under one jerk-limited timing law.
+
+1. q(s): C² quintic spline through the via points over tool-path length
+   (planner.path_spline), so joints stay synchronised on the programmed path.
+2. Bounds per unit (one toolpath segment) from the joint limits and the
+   spline's q', q'', q''' (planner.lookahead), the programmed feed among them;
+   junction speeds by jerk-aware backward and forward passes.
+3. s(t): one 1-D profile per unit (planner.timing) by ``method``.
+4. The joint trajectory: the states (q, q'ṡ, q''ṡ² + q's̈) at every via
+   arrival and every phase switch of s(t), joined by the notes' quintics
+   (cubics for ``cubic``, which keeps only q and q̇).
+5. Repair: the result is checked by dense resampling (planner.verify); a unit
+   where a limit is exceeded gets its bounds lowered by the excess, and the
+   plan is made again.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -6,29 +20,41 @@ from dataclasses import dataclass
 import numpy as np
 
 from ik.jointpath import JointLimits, JointPath
-from planner.lookahead import SpeedPlan, segment_slopes, via_speeds
-from planner.ruckig_segments import SegmentPlanner
+from planner.hermite import hermite
+from planner.lookahead import UnitBounds, interval_bounds, junction_speeds, planning_units, unit_bounds
+from planner.path_spline import PathSpline, path_spline
+from planner.timing import TimingError, arrival_times, timing_law
 from planner.trajectory import Trajectory
 
-#: Boundary velocities are kept this far inside the velocity bound so rounding never crosses it.
-VELOCITY_MARGIN = 1e-9
-
-
-@dataclass(frozen=True)
-class Plan:
-    """The timed trajectory, the path speeds at the via points that shaped it,
-    and the time each via point is reached (before any dwell there)."""
-
-    trajectory: Trajectory
-    speeds: SpeedPlan
-    via_times: np.ndarray
+METHODS = ("double-s", "ruckig", "lfpb", "cubic", "quintic", "toppra")
+#: Rounds of lowering a unit's bounds where the check finds a limit exceeded.
+REPAIR_ROUNDS = 6
+#: Phase switches of s(t) closer than this (s) to a via arrival are not knots.
+MIN_KNOT_GAP = 2e-3
+#: Each repair lowers a bound a little more than the excess itself.
+REPAIR_MARGIN = 0.97
 
 
 @dataclass(frozen=True)
 class PlanOptions:
-    """How to time a joint path (the skeleton has one method: ruckig per segment)."""
+    method: str = "double-s"
 
-    method: str = "ruckig"
+
+@dataclass(frozen=True)
+class Plan:
+    """The trajectory, when each via point is reached, and the bounds that shaped it per unit.
+
+    unit_rows: the toolpath row of each unit (a row may hold several units where
+    its speed caps vary); bounds: per unit V, A, J with the
+    reason and joint setting V (planner.lookahead); lowered: units slowed by repair.
+    """
+
+    trajectory: Trajectory
+    via_times: np.ndarray
+    unit_rows: np.ndarray
+    bounds: UnitBounds
+    junction_speed: np.ndarray
+    repaired: np.ndarray
 
 
 class PlanError(Exception):
@@ -39,66 +65,150 @@ class PlanError(Exception):
         self.line = line
 
 
-def path_lengths(jp: JointPath) -> np.ndarray:
-    """Path length of each segment: tool-tip distance, or the angle of a pure rotary move."""
+def path_positions(jp: JointPath) -> np.ndarray:
+    """Cumulative path parameter at the via points: tool-tip length, or angle for pure rotary moves."""
     dp = np.linalg.norm(np.diff(jp.via.position, axis=0), axis=1)
     dr = np.linalg.norm(np.diff(jp.via.rotary, axis=0), axis=1)
-    return np.where(dp > 0, dp, dr)
+    return np.concatenate([[0.0], np.cumsum(np.where(dp > 0, dp, dr))])
+
+
+def _interval_magnitudes(sp: PathSpline) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Largest |q'|, |q''|, |q'''| of each joint over each interval (ends and middle)."""
+    h = np.diff(sp.s)
+    probes = [sp.evaluate(sp.s[:-1] + f * h, np.arange(h.size)) for f in (0.0, 0.5, 1.0)]
+    return tuple(np.max([np.abs(p[k]) for p in probes], axis=0) for k in (1, 2, 3))
 
 
 def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions()) -> Plan:
-    """The trajectory through every via point of ``jp`` within ``limits``.
+    """The trajectory through every via point of ``jp`` within ``limits`` (see the module docstring)."""
+    if options.method not in METHODS:
+        raise PlanError(f"unknown planning method '{options.method}' (one of {', '.join(METHODS)})")
+    via, m = jp.via, len(jp)
+    s = path_positions(jp)
+    if m < 2 or s[-1] <= 0:
+        return _still(jp)
+    sp = path_spline(jp.q, jp.dq_ds, s)
+    slope, curv, curv3 = _interval_magnitudes(sp)
+    row = via.segment[1:]
+    feed = via.feed[1:]
+    programmed = np.where(np.isfinite(feed) & (feed > 0), feed, np.inf)
+    ib = interval_bounds(slope, curv, curv3, programmed, limits.velocity, limits.acceleration, limits.jerk)
+    unit = planning_units(row, ib.V)  # unit of each interval
+    n_units = int(unit[-1]) + 1
+    edges = np.concatenate([[0], np.flatnonzero(np.diff(unit)) + 1, [m - 1]])  # via index of each junction
+    bounds = unit_bounds(ib, programmed, unit, n_units)
+    L = s[edges[1:]] - s[edges[:-1]]
+    scale = np.ones((3, n_units))  # repair factors on V, A, J
+    repaired = np.zeros(n_units, bool)
+    profile = "double-s" if options.method in ("cubic", "quintic") else options.method
+    if profile == "toppra":
+        from planner.topp import toppra_plan
+        traj, times = toppra_plan(jp, limits, sp, s)
+        return Plan(traj, times, row[edges[1:] - 1], bounds, np.zeros(n_units + 1), repaired)
+    for _ in range(REPAIR_ROUNDS + 1):
+        V, A, J = bounds.V * scale[0], bounds.A * scale[1], bounds.J * scale[2]
+        limit = np.minimum(via.speed[edges], np.concatenate([[0.0], np.minimum(V[:-1], V[1:]), [0.0]]))
+        limit[via.dwell[edges] > 0] = 0.0
+        v, _ = junction_speeds(np.fmin(limit, 1e12), L, A, J)
+        try:
+            law, piece_unit = timing_law(L, v, V, A, J, s[edges[:-1]], profile)
+        except TimingError as err:
+            raise PlanError(f"cannot time this move: {err}", int(via.line[edges[err.unit + 1]])) from None
+        traj, times = _compose(jp, sp, s, law, options.method)
+        over = _units_over(traj, limits, law, piece_unit, times, unit, n_units)
+        if over is None:
+            break
+        units, factors = over
+        scale[:, units] *= factors
+        repaired[units] = True
+    return Plan(traj, times, row[edges[1:] - 1], bounds, v, repaired)
 
-    Each segment's duration is at least what the programmed feed implies
-    (length / feed), and no joint moves faster than the feed asks of it
-    anywhere on the segment (feed × the steepest |dq/ds| there); the via velocities are θ̇ = ṡ · dq/ds with the path speed
-    ṡ from :func:`planner.lookahead.via_speeds`; accelerations are zero at via points.
-    """
-    if options.method != "ruckig":
-        raise PlanError(f"unknown planning method '{options.method}'")
-    q, via = jp.q, jp.via
-    m, n = q.shape
-    ds = path_lengths(jp)
-    speeds = via_speeds(q, jp.dq_ds, via.speed, ds, limits.velocity, limits.acceleration)
-    qd = np.clip(speeds.speed[:, None] * jp.dq_ds, -limits.velocity * (1 - VELOCITY_MARGIN),
-                 limits.velocity * (1 - VELOCITY_MARGIN))
-    slope = segment_slopes(q, jp.dq_ds, ds)
-    planner = SegmentPlanner(limits.velocity, limits.acceleration, limits.jerk)
-    breaks, coeffs, lines = [np.zeros(1)], [], []
-    t = 0.0
 
-    def hold(i: int, duration: float):
-        nonlocal t
-        c = np.zeros((1, 4, n))
-        c[0, 0] = q[i]
-        coeffs.append(c)
-        breaks.append(np.array([t + duration]))
-        lines.append(np.array([via.line[i]]))
-        t += duration
+def _compose(jp: JointPath, sp: PathSpline, s: np.ndarray, law: Trajectory, method: str):
+    """Joint states at via arrivals and phase switches of s(t), joined by quintics (or cubics)."""
+    via = jp.via
+    t_via = arrival_times(law, s)
+    t_via[0] = 0.0
+    knots_t = t_via
+    if method != "cubic":
+        # phase switches of s(t) too, except those so close to a via arrival that
+        # the piece between would be tiny (and its quintic steep)
+        sw = law.breaks
+        k = np.clip(np.searchsorted(t_via, sw), 1, t_via.size - 1)
+        gap = np.minimum(np.abs(sw - t_via[k - 1]), np.abs(t_via[k] - sw))
+        knots_t = np.union1d(t_via, sw[gap > MIN_KNOT_GAP])
+    keep = np.concatenate([[True], np.diff(knots_t) > 1e-12])
+    knots_t = knots_t[keep]
+    st = law.evaluate(knots_t, 0)[:, 0]
+    sd = law.evaluate(knots_t, 1)[:, 0]
+    sdd = law.evaluate(knots_t, 2)[:, 0]
+    interval = np.clip(np.searchsorted(s, st, side="right") - 1, 0, sp.coeffs.shape[0] - 1)
+    q, d1, d2, _ = sp.evaluate(np.clip(st, s[0], s[-1]), interval)
+    qd = d1 * sd[:, None]
+    qdd = d2 * (sd * sd)[:, None] + d1 * sdd[:, None]
+    line = via.line[np.clip(np.searchsorted(s, st, side="left"), 1, len(s) - 1)]
+    line[0] = via.line[0]
+    traj = hermite(knots_t, q, qd, None if method == "cubic" else qdd, jp.joint_names, line)
+    traj = _with_dwells(traj, t_via, via.dwell, jp.q)
+    return traj, t_via + np.concatenate([[0.0], np.cumsum(via.dwell[:-1])])
 
-    arrival = np.zeros(m)
-    if via.dwell[0] > 0:
-        hold(0, via.dwell[0])
-    for i in range(1, m):
-        feed = via.feed[i]
-        feed_move = np.isfinite(feed) and feed > 0
-        min_dur = ds[i - 1] / feed if feed_move else 0.0
-        vcap = feed * slope[i - 1] * (1 + VELOCITY_MARGIN) if feed_move else None
-        if np.all(q[i] == q[i - 1]) and not np.any(qd[i]) and not np.any(qd[i - 1]) and min_dur == 0:
-            pass  # no motion
-        else:
-            try:
-                cuts, c = planner.plan(q[i - 1], qd[i - 1], q[i], qd[i], min_dur, vcap)
-            except ValueError as err:
-                raise PlanError(str(err), int(via.line[i])) from None
-            coeffs.append(c)
-            breaks.append(t + cuts[1:])
-            lines.append(np.full(c.shape[0], via.line[i]))
-            t += cuts[-1]
-        arrival[i] = t
-        if via.dwell[i] > 0:
-            hold(i, via.dwell[i])
-    if not coeffs:
-        hold(0, 0.0)
-    traj = Trajectory(np.concatenate(breaks), np.concatenate(coeffs), jp.joint_names, np.concatenate(lines))
-    return Plan(traj, speeds, arrival)
+
+def _with_dwells(traj: Trajectory, t_via: np.ndarray, dwell: np.ndarray, q: np.ndarray) -> Trajectory:
+    """Insert a still piece of each dwell's duration at the via point it stops at."""
+    at = np.flatnonzero(dwell > 0)
+    if at.size == 0:
+        return traj
+    b, c, line = traj.breaks, traj.coeffs, traj.line
+    out_b, out_c, out_l = [b[:1]], [], []
+    shift, start = 0.0, 0
+    for i in at:
+        k = int(np.searchsorted(b, t_via[i] - 1e-12, side="left"))  # pieces before the stop
+        out_b.append(b[start + 1:k + 1] + shift)
+        out_c.append(c[start:k])
+        out_l.append(line[start:k])
+        hold = np.zeros((1, c.shape[1], c.shape[2]))
+        hold[0, 0] = q[i]
+        shift += dwell[i]
+        out_b.append(np.array([b[k] + shift]))
+        out_c.append(hold)
+        out_l.append(line[max(k - 1, 0):max(k - 1, 0) + 1] if k > 0 else line[:1])
+        start = k
+    out_b.append(b[start + 1:] + shift)
+    out_c.append(c[start:])
+    out_l.append(line[start:])
+    return Trajectory(np.concatenate(out_b), np.concatenate(out_c), traj.joint_names, np.concatenate(out_l))
+
+
+def _units_over(traj, limits, law, piece_unit, t_via, unit, n_units):
+    """Units where the dense check finds a kinematic limit exceeded, with the factors to lower V, A, J."""
+    from planner.verify import verify
+
+    report = verify(traj, limits)
+    kin = [v for v in report.violations if v.quantity in ("velocity", "acceleration", "jerk")]
+    if not kin:
+        return None
+    units, factors = [], []
+    for v in kin:
+        k = int(np.clip(np.searchsorted(t_via, v.time, side="right") - 1, 0, unit.size - 1))
+        r = REPAIR_MARGIN * v.limit / abs(v.value)
+        f = {"velocity": (r, 1.0, 1.0), "acceleration": (np.sqrt(r), r, 1.0), "jerk": (np.cbrt(r), r ** 0.5, r)}
+        units.append(int(unit[k]))
+        factors.append(f[v.quantity])
+    units = np.asarray(units)
+    factors = np.asarray(factors).T
+    uniq = np.unique(units)
+    f = np.ones((3, uniq.size))
+    for j, u in enumerate(uniq):
+        f[:, j] = factors[:, units == u].min(axis=1)
+    return uniq, f
+
+
+def _still(jp: JointPath) -> Plan:
+    """A program that does not move: the start pose held for its dwells."""
+    n = jp.q.shape[1]
+    c = np.zeros((1, 6, n))
+    c[0, 0] = jp.q[0]
+    total = float(np.sum(jp.via.dwell))
+    traj = Trajectory(np.array([0.0, total]), c, jp.joint_names, jp.via.line[:1])
+    empty = UnitBounds(*(np.zeros(0) for _ in range(4)), np.zeros(0, int), np.zeros(0, int))
+    return Plan(traj, np.zeros(len(jp)), np.zeros(0, int), empty, np.zeros(1), np.zeros(0, bool))

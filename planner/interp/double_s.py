@@ -267,11 +267,12 @@ _GRID = np.linspace(0.0, 1.0, 49) ** 2
 
 def _displacement(vp, v0: float, v1: float, amax: float, jmax: float):
     """D(vp): distance covered by the shortest changes v0 -> vp -> v1 (vectorised in vp)."""
-    out = []
-    for dv in (np.abs(vp - v0), np.abs(v1 - vp)):
-        tri = dv * jmax < amax * amax
-        out.append(np.where(tri, 2 * np.sqrt(dv / jmax), dv / amax + amax / jmax))
-    return (v0 + vp) / 2 * out[0] + (vp + v1) / 2 * out[1]
+    return (v0 + vp) / 2 * _ramps(np.abs(vp - v0), amax, jmax)[1] + (vp + v1) / 2 * _ramps(np.abs(v1 - vp), amax, jmax)[1]
+
+
+def _displacement1(vp: float, v0: float, v1: float, amax: float, jmax: float) -> float:
+    """Scalar D(vp)."""
+    return (v0 + vp) / 2 * _ramp(abs(vp - v0), amax, jmax)[1] + (vp + v1) / 2 * _ramp(abs(v1 - vp), amax, jmax)[1]
 
 
 def _peak_velocity(h, v0, v1, vmax, amax, jmax, side):
@@ -290,7 +291,7 @@ def _peak_velocity(h, v0, v1, vmax, amax, jmax, side):
             return end, -F[-1] / end
         return None, 0.0
     i = int(cross[0])
-    f = lambda v: float(_displacement(v, v0, v1, amax, jmax)) - h
+    f = lambda v: _displacement1(v, v0, v1, amax, jmax) - h  # noqa: E731
     return _illinois(f, float(vps[i]), float(vps[i + 1]), float(F[i]), float(F[i + 1])), 0.0
 
 

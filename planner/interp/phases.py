@@ -55,43 +55,22 @@ def stack(trajectories: list[Trajectory], names=None) -> Trajectory:
     breaks = breaks[keep]
     breaks[-1] = end
     K = max(tr.coeffs.shape[1] for tr in trajectories)
-    P = max(breaks.size - 1, 1)
     if breaks.size == 1:
         breaks = np.array([t0, t0])
     start, mid = breaks[:-1], 0.5 * (breaks[:-1] + breaks[1:])
+    fact = np.cumprod(np.concatenate([[1.0], np.arange(1.0, K)]))
     cols = []
     for tr in trajectories:
-        if np.any(tr.breaks[0] != t0):
+        if tr.breaks[0] != t0:
             raise ValueError("stacked trajectories must start at the same time")
-        for j in range(tr.n_joints):
-            col = np.zeros((P, K))
-            held = mid > tr.breaks[-1] + tol
-            idx = tr.piece_index(mid)
-            tau = start - tr.breaks[idx]
-            # Taylor shift of the containing piece to the new piece start.
-            c = tr.coeffs[idx, :, j]
-            for k in range(c.shape[1]):
-                deriv = np.zeros(P)
-                for m in range(c.shape[1] - 1, k - 1, -1):
-                    deriv = deriv * tau + c[:, m] * _falling(m, k)
-                col[:, k] = deriv / _factorial(k)
-            if np.any(held):
-                final = tr.evaluate(tr.breaks[-1], 0)[0, j]
-                col[held] = 0.0
-                col[held, 0] = final
-            cols.append(col)
+        # Taylor coefficients of the containing piece at each new piece start
+        col = np.stack([tr.evaluate(start, k) / fact[k] for k in range(K)], axis=1)
+        held = mid > tr.breaks[-1] + tol
+        if np.any(held):
+            col[held] = 0.0
+            col[held, 0, :] = tr.evaluate(tr.breaks[-1], 0)[0]
+        cols.append(col)
     names = tuple(names) if names else tuple(n for tr in trajectories for n in tr.joint_names)
     if len(set(names)) != len(names):
         names = ()
-    return Trajectory(breaks, np.stack(cols, axis=2), names)
-
-
-def _falling(m: int, k: int) -> float:
-    out = 1.0
-    for i in range(k):
-        out *= m - i
-    return out
-
-
-def _factorial(k: int) -> float:
-    return _falling(k, k)
+    return Trajectory(breaks, np.concatenate(cols, axis=2), names)

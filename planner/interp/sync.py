@@ -8,11 +8,12 @@ one, keeping its amax, jmax and boundary velocities.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from planner.interp.double_s import DoubleS, _displacement, _illinois, _ramp, double_s, double_s_optimal
+from planner.interp.double_s import DoubleS, _displacement, _illinois, _ramp, _ramps, double_s, double_s_optimal
 from planner.interp.infeasible import InfeasibleError
 from planner.interp.lfpb import lfpb, trapezoid
 from planner.interp.phases import stack
@@ -72,7 +73,7 @@ def synchronize_double_s(q0, q1, v0, v1, vmax, amax, jmax, optimal: bool = False
     for _ in range(2 * q0.size + 2):  # a blocked duration moves T up; then replan every joint
         try:
             profiles = [p if p.T >= T * (1 - 1e-12) else
-                        _stretch_joint(j, q0[j], q1[j], v0[j], v1[j], vmax[j], amax[j], jmax[j], T)
+                        _stretch_joint(j, q0[j], q1[j], v0[j], v1[j], vmax[j], amax[j], jmax[j], T, p.vlim)
                         for j, p in enumerate(fastest)]
             break
         except BlockedDuration as e:
@@ -98,46 +99,67 @@ _SCAN = np.concatenate([np.geomspace(1e-12, 0.05, 60), np.linspace(0.05, 1.0, 80
 def _family(vc, h, v0, v1, amax, jmax):
     """Durations of the double S v0 -> vc, cruise at vc, vc -> v1 covering h (vectorised);
     nan where the cruise time would be negative."""
-    ramps = [np.where(dv * jmax < amax * amax, 2 * np.sqrt(dv / jmax), dv / amax + amax / jmax)
-             for dv in (np.abs(vc - v0), np.abs(v1 - vc))]
+    ramps = [_ramps(dv, amax, jmax)[1] for dv in (np.abs(vc - v0), np.abs(v1 - vc))]
     Tv = (h - _displacement(vc, v0, v1, amax, jmax)) / vc
     Tv = np.where(Tv > -1e-12 * (1 + ramps[0] + ramps[1]), np.maximum(Tv, 0.0), np.nan)  # rounding
     return ramps[0] + ramps[1] + Tv
 
 
 def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, amax: float,
-                     jmax: float, T: float) -> DoubleS:
+                     jmax: float, T: float, fastest: float | None = None) -> DoubleS:
     """A double S of duration exactly T (at least the joint's minimum) with the same
     boundary states and limits: the cruise velocity vc (|vc| <= vmax) is solved for, with
     the shortest ramps v0 -> vc and vc -> v1 and a cruise making up the displacement.
-    Among the solutions the fastest cruise in the direction of motion is preferred."""
+    Among the solutions the fastest cruise in the direction of motion is preferred.
+    ``fastest``: the peak velocity of the joint's minimum-time profile, if known."""
     h = q1 - q0
+    vc = None
+    through_zero = (v0 * _ramp(abs(v0), amax, jmax)[1] + v1 * _ramp(abs(v1), amax, jmax)[1]) / 2
+    if abs(h - through_zero) <= 1e-12 * (1 + abs(h)) and \
+            T >= _ramp(abs(v0), amax, jmax)[1] + _ramp(abs(v1), amax, jmax)[1]:
+        vc = 0.0  # stop, wait, leave: the ramps through zero cover h exactly
+    for guess in ([fastest, None] if fastest is not None else [None]) if vc is None else ():
+        vc = _cruise_velocity(h, v0, v1, vmax, amax, jmax, T, guess)
+        if vc is not None:
+            break
+    if vc is None:
+        raise BlockedDuration(f"no double S within the limits joins the boundary states in exactly {T:g} s",
+                              _next_duration(h, v0, v1, vmax, amax, jmax, T))
+    Tj1, Ta = _ramp(abs(vc - v0), amax, jmax)
+    Tj2, Td = _ramp(abs(v1 - vc), amax, jmax)
+    return DoubleS(T, Ta, max(T - Ta - Td, 0.0), Td, Tj1, Tj2, vc, math.copysign(jmax * Tj1, vc - v0),
+                   math.copysign(jmax * Tj2, v1 - vc), q0, v0)
+
+
+def _cruise_velocity(h, v0, v1, vmax, amax, jmax, T, fastest) -> float | None:
+    """The fastest cruise velocity of duration T on the scan, in the direction of motion
+    first; ``fastest`` (default: the time-optimal peak velocity, whose duration is at most
+    T) joins the scan so that durations near the minimum are bracketed."""
+    if fastest is None:
+        fastest = double_s_optimal(0.0, h, v0, v1, vmax, amax, jmax).vlim
     direction = 1.0 if h >= 0 else -1.0
-    roots = []
-    rest = _ramp(abs(v0), amax, jmax)[1] + _ramp(abs(v1), amax, jmax)[1]
-    if abs(h - float(_displacement(0.0, v0, v1, amax, jmax))) <= 1e-12 * (1 + abs(h)) and T >= rest:
-        roots.append(0.0)  # stop, wait, leave: the ramps through zero cover h exactly
-    fastest = double_s_optimal(q0, q1, v0, v1, vmax, amax, jmax).vlim  # T(fastest) <= T
-    for side in (direction, -direction) if not roots else ():
+    for side in (direction, -direction):
         vc = side * vmax * _SCAN
         if fastest * side > 0:
             vc = np.sort(np.append(vc, fastest))[::int(side)]
         f = _family(vc, h, v0, v1, amax, jmax) - T
         ok = np.isfinite(f)
-        for i in np.flatnonzero(ok[:-1] & ok[1:] & (f[:-1] * f[1:] <= 0))[::-1]:
-            g = lambda x: float(_family(np.float64(x), h, v0, v1, amax, jmax)) - T
-            roots.append(_illinois(g, float(vc[i]), float(vc[i + 1]), float(f[i]), float(f[i + 1])))
-            break
-        if roots:
-            break
-    if not roots:
-        raise BlockedDuration(f"no double S within the limits joins the boundary states in exactly {T:g} s",
-                              _next_duration(h, v0, v1, vmax, amax, jmax, T))
-    vc = roots[0]
-    Tj1, Ta = _ramp(abs(vc - v0), amax, jmax)
-    Tj2, Td = _ramp(abs(v1 - vc), amax, jmax)
-    return DoubleS(T, Ta, max(T - Ta - Td, 0.0), Td, Tj1, Tj2, vc, np.copysign(jmax * Tj1, vc - v0),
-                   np.copysign(jmax * Tj2, v1 - vc), q0, v0)
+        brackets = np.flatnonzero(ok[:-1] & ok[1:] & (f[:-1] * f[1:] <= 0))
+        if brackets.size:
+            i = int(brackets[-1])
+            g = lambda x: _duration(x, h, v0, v1, amax, jmax) - T  # noqa: E731
+            return _illinois(g, float(vc[i]), float(vc[i + 1]), float(f[i]), float(f[i + 1]))
+    return None
+
+
+def _duration(vc: float, h: float, v0: float, v1: float, amax: float, jmax: float) -> float:
+    """Scalar ``_family``."""
+    _, t1 = _ramp(abs(vc - v0), amax, jmax)
+    _, t2 = _ramp(abs(v1 - vc), amax, jmax)
+    tv = (h - (v0 + vc) / 2 * t1 - (vc + v1) / 2 * t2) / vc
+    if tv <= -1e-12 * (1 + t1 + t2):
+        return math.nan
+    return t1 + t2 + max(tv, 0.0)
 
 
 def _next_duration(h, v0, v1, vmax, amax, jmax, T) -> float | None:
@@ -156,7 +178,7 @@ def _next_duration(h, v0, v1, vmax, amax, jmax, T) -> float | None:
     g = 0.5 * (np.sqrt(5) - 1)
     for _ in range(60):
         a, b = hi - g * (hi - lo), lo + g * (hi - lo)
-        fa, fb = (float(_family(np.float64(x), h, v0, v1, amax, jmax)) for x in (a, b))
+        fa, fb = (_duration(x, h, v0, v1, amax, jmax) for x in (a, b))
         fa, fb = (f if np.isfinite(f) and f > T else np.inf for f in (fa, fb))
         best = min(best, fa, fb)
         if fa < fb:

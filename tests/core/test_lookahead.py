@@ -1,45 +1,60 @@
-"""Look-ahead path speeds: caps by joint velocity, curvature and reachability, with reasons."""
+"""Look-ahead: per-interval bounds with their reasons, and jerk-aware junction speeds (ruckig as oracle)."""
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
-from planner.lookahead import CURVATURE, JOINT_VELOCITY, LOOKAHEAD, via_speeds
-
-
-def line(m, ds):
-    q = np.zeros((m, 2)); q[:, 0] = ds * np.arange(m)
-    d = np.tile([1.0, 0.0], (m, 1))
-    return q, d, np.full(m - 1, ds)
+from planner.lookahead import (CURVATURE, JOINT_VELOCITY, PROGRAMMED, interval_bounds, junction_speeds,
+                               planning_units, reachable)
 
 
-def test_joint_velocity_cap_names_the_joint():
-    q, d, ds = line(50, 1e-3)
-    d[:, 1] = 0.5  # joint 1 moves half as fast as the path, limit 0.004 → ṡ ≤ 0.008
-    q[:, 1] = 0.5 * q[:, 0]
-    prog = np.full(50, 0.02); prog[0] = prog[-1] = 0
-    sp = via_speeds(q, d, prog, ds, vmax=np.array([1.0, 0.004]), amax=np.array([100.0, 100.0]))
-    assert sp.speed[25] == pytest.approx(0.008)
-    assert sp.reason[25] == JOINT_VELOCITY and sp.joint[25] == 1
+def test_caps_and_reasons():
+    slope = np.array([[1.0, 0.5], [1.0, 0.0], [0.2, 0.0]])
+    curv = np.array([[0.0, 0.0], [0.0, 0.0], [50.0, 10.0]])
+    curv3 = np.zeros((3, 2))
+    prog = np.array([0.02, 0.002, 1.0])
+    ib = interval_bounds(slope, curv, curv3, prog, vmax=np.array([1.0, 0.004]), amax=np.array([2.0, 2.0]),
+                         jmax=np.array([1e6, 1e6]))
+    # interval 0: joint 1 at half the path rate, limit 0.004 → ṡ ≤ 0.008 (below the feed)
+    assert ib.V[0] == pytest.approx(0.008) and ib.reason[0] == JOINT_VELOCITY and ib.joint[0] == 1
+    # interval 1: the programmed feed binds
+    assert ib.V[1] == pytest.approx(0.002) and ib.reason[1] == PROGRAMMED and ib.joint[1] == -1
+    # interval 2: q''·ṡ² ≤ half of 2 on joint 0 → ṡ ≤ sqrt(1/50)
+    assert ib.V[2] == pytest.approx(np.sqrt(1 / 50)) and ib.reason[2] == CURVATURE and ib.joint[2] == 0
+    # on a straight interval the whole acceleration bound goes to the path: A = amax/|q'|
+    assert ib.A[1] == pytest.approx(2.0)
 
 
-def test_lookahead_is_v_squared_rule_with_the_reserved_share():
-    q, d, ds = line(101, 1e-3)
-    prog = np.full(101, 10.0); prog[0] = prog[-1] = 0
-    sp = via_speeds(q, d, prog, ds, vmax=np.array([10.0, 10.0]), amax=np.array([2.0, 2.0]))
-    k = np.arange(101)
-    expected = np.sqrt(2 * 1.0 * 1e-3 * np.minimum(k, 100 - k))  # path acceleration = 0.5 · 2
-    assert np.allclose(sp.speed, expected)
-    assert sp.reason[50] == LOOKAHEAD
+def test_units_split_where_caps_change():
+    row = np.array([0, 0, 0, 0, 1, 1])
+    V = np.array([0.02, 0.02, 0.001, 0.021, 0.02, 0.02])
+    assert list(planning_units(row, V)) == [0, 0, 1, 2, 3, 3]
 
 
-def test_curvature_cap_on_a_circle():
-    r, m = 0.01, 721
-    phi = np.linspace(0, 2 * np.pi, m)
-    q = np.column_stack([r * np.sin(phi), -r * np.cos(phi)])   # starts at the bottom moving +x
-    d = np.column_stack([np.cos(phi), np.sin(phi)])
-    ds = np.full(m - 1, r * (phi[1] - phi[0]))
-    prog = np.full(m, 1.0)
-    sp = via_speeds(q, d, prog, ds, vmax=np.array([10.0, 10.0]), amax=np.array([2.0, 2.0]))
-    # at φ = π/2 the tangent is +y and d²q/ds² = (-1/r, 0): ṡ ≤ sqrt(0.5 · 2 · r)
-    i = (m - 1) // 4
-    assert sp.speed[i] == pytest.approx(np.sqrt(r), rel=1e-3)
-    assert sp.reason[i] == CURVATURE and sp.joint[i] == 0
+def ruckig_distance(v0, v1, A, J):
+    """Distance covered by ruckig's time-optimal velocity change v0 → v1 (velocity interface)."""
+    from ruckig import ControlInterface, InputParameter, Ruckig, Trajectory
+    inp = InputParameter(1)
+    inp.control_interface = ControlInterface.Velocity
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [v0], [0.0]
+    inp.target_velocity, inp.target_acceleration = [v1], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [10.0], [A], [J]
+    tr = Trajectory(1)
+    Ruckig(1).calculate(inp, tr)
+    return tr.at_time(tr.duration)[0][0]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0, 0.05), st.floats(1e-4, 0.05), st.floats(0.2, 5), st.floats(5, 100))
+def test_reachable_speed_is_exactly_what_ruckig_can_do(v0, L, A, J):
+    v1 = reachable(v0, L, A, J)
+    assert v1 >= v0
+    assert ruckig_distance(v0, v1, A, J) == pytest.approx(L, rel=1e-6, abs=1e-12)
+
+
+def test_junction_speeds_stop_and_respect_limits():
+    L = np.full(10, 1e-3)
+    limit = np.full(11, 1.0); limit[[0, -1]] = 0.0
+    v, lowered = junction_speeds(limit, L, np.full(10, 2.0), np.full(10, 50.0))
+    assert v[0] == 0 and v[-1] == 0 and lowered[1:-1].all()
+    for u in range(10):  # every unit can change between its end speeds in its length
+        assert ruckig_distance(min(v[u], v[u + 1]), max(v[u], v[u + 1]), 2.0, 50.0) <= L[u] * (1 + 1e-9)

@@ -34,14 +34,16 @@ def test_plan_passes_through_every_via_point_within_limits():
     assert dist.max() < 1e-12
     report = verify(tr, LIMITS)
     assert report.ok, report.violations[:3]
-    # straight feed moves never run faster than programmed (20 mm/s); on the
-    # arc each joint is capped separately, so the tool speed between via points
-    # can exceed the feed by the chord's turn (here < 1 %).
+    # feed moves never run faster than programmed (20 mm/s), up to the C² path
+    # spline's departure from arc-length parameterisation near the line→arc
+    # junctions (|dq/ds| within 0.1 % of 1 there)
     t = np.linspace(0, tr.duration, 20000)
     speed = np.linalg.norm(tr.evaluate(t, 1), axis=1)
     line = tr.line_at(t)
-    assert speed[np.isin(line, [2, 4])].max() <= 0.02 * (1 + 1e-6)
-    assert speed[line == 3].max() <= 0.02 * 1.01
+    assert speed[np.isin(line, [2, 3, 4])].max() <= 0.02 * (1 + 1e-3)
+    # and cruise at the feed somewhere on each of them
+    for ln in (2, 3, 4):
+        assert speed[line == ln].max() >= 0.02 * (1 - 1e-3)
 
 
 def test_segment_duration_at_least_length_over_feed():

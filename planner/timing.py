@@ -1,0 +1,128 @@
+"""The timing law s(t): one 1-D profile per planning unit on the path parameter, joined end to end.
+
+Each unit (a toolpath segment) runs from its start speed to its end speed
+within its bounds V, A, J, by one of the interpolators of the notes:
+``ruckig`` (time-optimal jerk-limited, the oracle), ``double-s`` (Biagiotti &
+Melchiorri §3.4, via planner.interp), ``lfpb`` (trapezoid: linear with
+parabolic blends, no jerk bound).  Planning one 1-D profile per straight
+multi-axis move keeps every joint on the programmed path exactly (the lesson
+of FIELD-NOTES); the look-ahead has made every unit's speed change feasible.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from planner.trajectory import Trajectory
+
+PROFILES = ("double-s", "ruckig", "lfpb")
+#: Bounds tried in turn when ruckig fails on a boundary case (a hair tighter is still safe).
+RETRY_SHRINK = (1.0, 1.0 - 1e-7, 1.0 - 1e-4)
+
+
+class TimingError(ValueError):
+    """A unit whose profile cannot be planned; ``unit`` says which."""
+
+    def __init__(self, message: str, unit: int):
+        super().__init__(message)
+        self.unit = unit
+
+
+class _Ruckig1D:
+    def __init__(self):
+        import ruckig
+
+        self.ruckig = ruckig
+        self.otg = ruckig.Ruckig(1)
+        self.inp = ruckig.InputParameter(1)
+        self.out = ruckig.Trajectory(1)
+        self.inp.min_velocity = [0.0]  # the tool never runs back along the path
+
+    def __call__(self, L, v0, v1, V, A, J) -> tuple[np.ndarray, np.ndarray]:
+        inp = self.inp
+        inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [v0], [0.0]
+        inp.target_position, inp.target_velocity, inp.target_acceleration = [L], [v1], [0.0]
+        inp.max_velocity = [V]
+        error = "no result"
+        for shrink in RETRY_SHRINK:
+            inp.max_acceleration, inp.max_jerk = [A * shrink], [J * shrink]
+            try:
+                result = self.otg.calculate(inp, self.out)
+            except self.ruckig.RuckigError as err:
+                error = str(err).strip().splitlines()[0]
+                continue
+            if result in (self.ruckig.Result.Working, self.ruckig.Result.Finished):
+                return _phases(self.out.profiles[0][0])
+            error = result.name
+        raise ValueError(f"ruckig: {error}")
+
+
+def _phases(prof) -> tuple[np.ndarray, np.ndarray]:
+    """Breaks and cubic coefficients of one ruckig DoF profile (zero-length phases dropped)."""
+    t = np.asarray(prof.t)
+    keep = t > 1e-12
+    if not keep.any():
+        keep[0] = True
+    p, v, a, j = (np.asarray(x)[:7][keep] for x in (prof.p, prof.v, prof.a, prof.j))
+    c = np.stack([p, v, 0.5 * a, j / 6.0], axis=1)
+    return np.concatenate([[0.0], np.cumsum(t[keep])]), c
+
+
+def _book(kind):
+    from planner.interp.double_s import double_s
+    from planner.interp.lfpb import trapezoid
+
+    def plan(L, v0, v1, V, A, J):
+        prof = double_s(0.0, L, v0, v1, V, A, J) if kind == "double-s" else trapezoid(0.0, L, V, A, v0, v1)
+        tr = prof.trajectory()
+        keep = np.diff(tr.breaks) > 1e-12
+        if not keep.any():
+            keep[0] = True
+        b = np.concatenate([[0.0], np.cumsum(np.diff(tr.breaks)[keep])])
+        return b, tr.coeffs[keep, :, 0]
+    return plan
+
+
+def timing_law(L: np.ndarray, v: np.ndarray, V: np.ndarray, A: np.ndarray, J: np.ndarray,
+               s0: np.ndarray, method: str = "double-s") -> tuple[Trajectory, np.ndarray]:
+    """s(t) over all units (unit u spans [s0[u], s0[u] + L[u]] from speed v[u] to v[u+1]),
+    and the unit of every piece."""
+    if method not in PROFILES:
+        raise ValueError(f"unknown timing profile '{method}' (one of {', '.join(PROFILES)})")
+    one = _Ruckig1D() if method == "ruckig" else _book(method)
+    breaks, coeffs, units = [np.zeros(1)], [], []
+    t = 0.0
+    for u in range(L.size):
+        if L[u] <= 0:
+            continue
+        vu = float(min(V[u], 1e12))
+        try:
+            b, c = one(float(L[u]), float(v[u]), float(v[u + 1]), vu, float(A[u]), float(J[u]))
+        except ValueError as err:
+            raise TimingError(str(err), u) from None
+        c = np.array(c, float)
+        full = np.zeros((c.shape[0], 4))
+        full[:, : c.shape[1]] = c[:, :4]
+        full[:, 0] += s0[u]
+        coeffs.append(full)
+        breaks.append(t + b[1:])
+        units.append(np.full(c.shape[0], u))
+        t += b[-1]
+    if not coeffs:
+        return Trajectory(np.array([0.0, 0.0]), np.zeros((1, 4, 1))), np.zeros(1, int)
+    return Trajectory(np.concatenate(breaks), np.concatenate(coeffs)[:, :, None]), np.concatenate(units)
+
+
+def arrival_times(law: Trajectory, s: np.ndarray) -> np.ndarray:
+    """Times at which the monotone s(t) reaches each of the path positions ``s`` (bisection, vectorised)."""
+    s_at = law.evaluate(law.breaks)[:, 0]
+    p = np.clip(np.searchsorted(s_at, s, side="left") - 1, 0, law.coeffs.shape[0] - 1)
+    lo = np.zeros(s.size)
+    hi = np.diff(law.breaks)[p]
+    c = law.coeffs[p, :, 0]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        val = ((c[:, 3] * mid + c[:, 2]) * mid + c[:, 1]) * mid + c[:, 0]
+        below = val < s
+        lo = np.where(below, mid, lo)
+        hi = np.where(below, hi, mid)
+    return law.breaks[p] + 0.5 * (lo + hi)
