@@ -131,6 +131,8 @@ def read_real(c: Cursor) -> Value:
     ch = c.peek()
     if ch in ("+", "-"):
         c.pos += 1
+        if c.peek() in ("+", "-"):
+            c.fail("two signs in a row")
         v = read_real(c)
         return _apply1(lambda x: -x, v) if ch == "-" else v
     if ch == "[":

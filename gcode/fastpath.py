@@ -14,6 +14,7 @@ on a line move, ...) the run is handed back to it, so errors are its errors.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -34,29 +35,32 @@ def _table(chars: str) -> np.ndarray:
 
 _NUMCH = _table("0123456789.+-")
 _SPACE = _table(" \t\r")
+_MARK = ~_NUMCH & ~_SPACE
 
 
 class FastPath:
     """Plain-line classification of a program and vectorised execution of its runs."""
 
-    def __init__(self, lines: list[str], interp):
-        self.n = n = len(lines)
+    def __init__(self, text: str, n: int, interp):
+        self.n = n
         self.blocked_until = -1
         self.letters = _LETTERS + ("E" if interp.d.flag_words else "")
         self.plain = np.zeros(n, dtype=bool)
         self.run_end = np.zeros(n, dtype=np.int64)
-        text = "\n".join(lines).upper() + "\n"
+        if not text.endswith("\n"):
+            text += "\n"
         b = np.frombuffer(text.encode("ascii", "replace"), np.uint8)
         isnum = _NUMCH[b]
         # marks: every letter, newline or stray character; a number belongs to the mark before it
-        marks = np.flatnonzero(~isnum & ~_SPACE[b])
+        marks = np.flatnonzero(_MARK[b])
         mk = b[marks]
         is_nl = mk == 10
         if int(is_nl.sum()) != n:   # a line break str.splitlines knows but "\n" does not: stay slow
             return
         mark_line = np.cumsum(is_nl) - is_nl        # line of each mark (a newline ends its line)
         plain = np.ones(n + 1, dtype=bool)
-        plain[mark_line[~_table(self.letters + "\n")[mk]]] = False      # a word this path skips
+        plain[mark_line[~_table(self.letters + self.letters.lower() + "\n")[mk]]] = False
+        mk = mk & np.uint8(0xDF)                    # upper-case letters (newline stays 10)
         d = np.diff(isnum.view(np.int8))
         starts = np.flatnonzero(d == 1) + 1
         ends = np.flatnonzero(d == -1) + 1
@@ -69,28 +73,28 @@ class FastPath:
         plain[tok_line[lone | is_nl[owner]]] = False             # a number after no letter
         count = np.bincount(owner[~lone], minlength=marks.size)
         plain[mark_line[~is_nl & (count != 1)]] = False          # a letter with 0 or 2+ numbers
-        # numbers: sign only first, at most one dot, at least one digit
-        signs = np.flatnonzero((b == 45) | (b == 43))
-        si = np.searchsorted(starts, signs, side="right") - 1
-        plain[tok_line[si[starts[si] != signs]]] = False
-        dots = np.flatnonzero(b == 46)
-        di = np.searchsorted(starts, dots, side="right") - 1
-        ndots = np.bincount(di, minlength=starts.size)
-        lead = (b[starts] == 45) | (b[starts] == 43)
-        plain[tok_line[(ndots > 1) | ((ends - starts) - ndots - lead < 1)]] = False
         plain = plain[:n]
-        # values of the numbers of plain lines, parsed in one C call
+        # Numbers of plain lines, parsed in one C call: letters and other lines' numbers
+        # blanked.  A malformed number ("1.2.3", "-", "1-2") makes the count disagree, and
+        # then the whole program takes the block interpreter, which reports it.
         keep = plain[tok_line]
         if not keep.any():
             return
-        buf = np.where(isnum, b, np.uint8(32))
-        for s0, e0 in zip(starts[~keep], ends[~keep]):          # few: blank other lines' numbers
-            buf[s0:e0] = 32
-        values = np.fromstring(buf.tobytes().decode("ascii"), sep=" ")  # noqa: NPY201
-        word = mk[owner[keep]]
-        rows = tok_line[keep]
-        if values.size != rows.size:      # cannot happen for checked numbers; stay safe
+        buf = bytearray(b)
+        for s0, e0 in zip(starts[~keep].tolist(), ends[~keep].tolist()):
+            buf[s0:e0] = b" " * (e0 - s0)
+        buf = np.frombuffer(buf, np.uint8).copy()
+        buf[marks] = 32
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                values = np.fromstring(buf.tobytes(), sep=" ")  # noqa: NPY201
+        except ValueError:            # NumPy >= 2.x refuses unreadable data outright
             return
+        rows = tok_line[keep]
+        if values.size != rows.size:
+            return
+        word = mk[owner[keep]]
         new_line = np.flatnonzero(np.diff(rows)) + 1
         group_start = np.zeros(rows.size, dtype=np.int64)
         group_start[new_line] = new_line

@@ -63,7 +63,7 @@ def parse(text: str, filename: str = "<string>", options: ParseOptions | None = 
     fast = None
     if opt.fast:
         from .fastpath import FastPath
-        fast = FastPath(lines, interp)
+        fast = FastPath(text, len(lines), interp)
     try:
         interp.run(fast)
     except GCodeError:
