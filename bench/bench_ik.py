@@ -11,6 +11,7 @@ Every solver's result is checked with pinocchio FK.  Run: ``.venv/bin/python ben
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
 import warnings
 
@@ -72,16 +73,20 @@ def pinocchio_dls_loop(model, fid, T, q0):
     return out
 
 
-def rtb_loop(T, q0):
-    """roboticstoolbox's C++ Levenberg-Marquardt ik_LM per pose, warm-started.
-
-    Its tol bounds E = e^T e / 2, so |e| < 1e-10 needs tol = TOL^2 / 2.
-    """
+def rtb_robot():
+    """roboticstoolbox's model of the same UR5 URDF (loaded outside the timing)."""
     import roboticstoolbox as rtb
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        robot = rtb.Robot.URDF(str(ik.load_machine("ur5").urdf))
+        return rtb.Robot.URDF(str(ik.load_machine("ur5").urdf))
+
+
+def rtb_loop(robot, T, q0):
+    """roboticstoolbox's C++ Levenberg-Marquardt ik_LM per pose, warm-started.
+
+    Its tol bounds E = e^T e / 2, so |e| < 1e-10 needs tol = TOL^2 / 2.
+    """
     q = q0.copy()
     out = np.empty((len(T), 6))
     for i, Ti in enumerate(T):
@@ -116,10 +121,9 @@ def main():
     rows.append(("ik closed form, all 8 branches", q8[:, ur5.kin.branch_index(ur5.home, None)], t8))
     rows.append(("ik generic-URDF DLS (ik.kinematics.urdf)", *timed(dls_path, frame, T, ur5.home)))
     rows.append(("pinocchio per-point DLS loop (peer)", *timed(pinocchio_dls_loop, model, frame.frame_id, T, ur5.home)))
-    try:
-        import roboticstoolbox  # noqa: F401
-        rows.append(("roboticstoolbox ik_LM C++ (peer)", *timed(rtb_loop, T, ur5.home)))
-    except ImportError:
+    if importlib.util.find_spec("roboticstoolbox"):
+        rows.append(("roboticstoolbox ik_LM C++ (peer)", *timed(rtb_loop, rtb_robot(), T, ur5.home)))
+    else:
         print("roboticstoolbox not installed: its row is skipped (pip install '.[bench]')")
 
     print(f"{k} UR5 poses along a line plus a half circle, tolerance {TOL:g}")

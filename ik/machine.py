@@ -3,19 +3,21 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
 from gcode.toolpath import ViaPoints
 from ik.consistency import check_jumps, check_limits
+from ik.describe import machine_dict
 from ik.errors import IKError, MachineError, PointError
 from ik.inverse_jacobian import damped_pinv
 from ik.jointpath import JointLimits, JointPath
 from ik.limits import joint_limits
 from ik.machine_file import TOOL_ROTATIONS, MachineSpec, read_machine_file
 from ik.registry import machine_path
-from ik.se3 import from_xyz_rpy, inverse, pose_error, rot, transform
+from ik.reach import check_axis, check_pose, check_rotary_words
+from ik.se3 import from_xyz_rpy, inverse, rot, transform
+from ik.task import first_order_steps, task_rows
 from ik.tool_rotation import free_rotation
 
 #: kinematics name in a machine file -> module in ik/kinematics
@@ -27,8 +29,6 @@ KINEMATICS = {
     "ur": "ur",
     "urdf": "urdf",
 }
-#: FK(IK(x)) must match the via point this closely (m, rad), else the point is unreachable.
-SOLVE_TOLERANCE = 1e-9
 
 
 def load_machine(name_or_path, *, work_origin=None, tool=None, config=None, tool_rotation=None) -> "Machine":
@@ -85,9 +85,8 @@ class Machine:
             if names != list(urdf_joints):
                 raise MachineError(spec.file, f"[[joint]] tables must name the URDF's moving joints in its order "
                                               f"{list(urdf_joints)}, got {names}")
-            flange_id = add_tcp_frame(self._model, spec.file, spec.tool_frame, np.eye(4))
             self._tcp_id = add_tcp_frame(self._model, spec.file, spec.tool_frame, spec.flange_T_tool)
-            frame = FrameKinematics(self._model, flange_id, np.arange(self._model.nq))
+            frame = FrameKinematics(self._model, self._model.getFrameId(spec.tool_frame), np.arange(self._model.nq))
         self.limits: JointLimits = joint_limits(spec, urdf_joints)
         module = importlib.import_module(f"ik.kinematics.{KINEMATICS[spec.kinematics]}")
         self.kin = module.Kinematics(spec, self.limits, frame)
@@ -106,8 +105,6 @@ class Machine:
         if spec.config is not None and not self.kin.branch_names:
             raise MachineError(spec.file, f"config {spec.config!r}: numerical IK has no named branches; "
                                           f"its configuration follows home = {list(self.home)}")
-        if spec.tool_rotation == "free" and 5 in self.kin.task_rows and not self.kin.branch_names:
-            raise MachineError(spec.file, "tool_rotation = \"free\" needs closed-form kinematics (numerical IK keeps the rotation fixed)")
         self._tool_T_flange = inverse(spec.flange_T_tool)
 
     # -- the Machine API -------------------------------------------------------------
@@ -142,22 +139,27 @@ class Machine:
 
     def solve(self, via: ViaPoints) -> JointPath:
         """Joint positions, directions dθ/ds and sigma_min at every via point (IKError with the line)."""
-        k = len(via)
+        k, n = len(via), self.kin.n
         try:
-            self._check_rotary_words(via)
+            check_rotary_words(via.rotary, self.kin.rotary_words)
             R, omega = self._tool_motion(via)
             T_work = transform(R, via.position)
             T_flange = self.spec.base_T_work @ T_work @ self._tool_T_flange
-            q = self.kin.solve(T_flange, self.home, self.spec.config, via.rotary) if k else np.zeros((0, self.kin.n))
-            self._check_reached(q, T_work)
+            q = self.kin.solve(T_flange, self.home, self.spec.config, via.rotary) if k else np.zeros((0, n))
+            T_reached = self.tool_pose(q) if k else T_work
+            if self.follows_tool_axis_only:
+                check_axis(T_reached, T_work, self.spec.max_tool_rotation_rate)
+                T_work = T_reached  # the rotation about the axis is what the IK chose
+            else:
+                check_pose(T_reached, T_work, with_orientation=max(self.kin.task_rows) >= 3)
             check_limits(q, self.limits, self.joint_names, self.kin.revolute)
-            rows = list(self.kin.task_rows)
-            J = self._jacobians(q)[:, rows] if k else np.zeros((0, len(rows), self.kin.n))
-            V = np.concatenate([via.tangent, omega], axis=1)[:, rows]
+            J6 = self._jacobians(q) if k else np.zeros((0, 6, n))
+            J, V, dx = task_rows(J6, np.concatenate([via.tangent, omega], axis=1), T_work,
+                                 self.kin.task_rows, self.follows_tool_axis_only)
             Jp, sigma = damped_pinv(J)
             dq_ds = np.einsum("knm,km->kn", Jp, V)
-            if not self.kin.never_singular:  # a unique, everywhere-regular IK cannot flip
-                check_jumps(q, self._predicted_steps(Jp, T_work), sigma, self.joint_names)
+            if not self.kin.never_singular and k > 1:  # a unique, everywhere-regular IK cannot flip
+                check_jumps(q, first_order_steps(Jp, dx), sigma, self.joint_names)
         except PointError as e:
             raise IKError(int(via.line[e.index]), f"{self.name}: {e.message}") from None
         if self.kin.never_singular:
@@ -181,33 +183,10 @@ class Machine:
             return R, R[:, :, 2] * dpsi[:, None]
         return self.kin.orientation(via.rotary), self.kin.angular_rate(via.rotary, via.rotary_rate)
 
-    def _check_rotary_words(self, via: ViaPoints) -> None:
-        for c, word in enumerate("ABC"):
-            if word not in self.kin.rotary_words and len(via) and np.any(via.rotary[:, c] != 0):
-                i = int(np.argmax(via.rotary[:, c] != 0))
-                raise PointError(i, f"the program moves the {word} axis to {via.rotary[i, c]:.6g} rad, "
-                                    f"but the machine follows only {self.kin.rotary_words or 'no'} rotary words")
-
-    def _check_reached(self, q: np.ndarray, T_work: np.ndarray) -> None:
-        if not len(q):
-            return
-        dp, dr = pose_error(self.tool_pose(q), T_work)
-        if not any(r >= 3 for r in self.kin.task_rows):
-            dr = np.zeros_like(dr)
-        bad = (dp > SOLVE_TOLERANCE) | (dr > SOLVE_TOLERANCE)
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise PointError(i, f"the pose cannot be reached: the closest joint solution misses it by "
-                                f"{dp[i]:.3g} m and {dr[i]:.3g} rad")
-
-    def _predicted_steps(self, Jp: np.ndarray, T_work: np.ndarray) -> np.ndarray:
-        """First-order joint steps J⁺Δx between consecutive via points, the larger of both ends."""
-        if len(T_work) < 2:
-            return np.zeros((0, self.kin.n))
-        dx = np.concatenate([np.diff(T_work[:, :3, 3], axis=0), _rotation_steps(T_work)], axis=1)[:, list(self.kin.task_rows)]
-        a = np.einsum("knm,km->kn", Jp[:-1], dx)
-        b = np.einsum("knm,km->kn", Jp[1:], dx)
-        return np.maximum(np.abs(a), np.abs(b))
+    @property
+    def follows_tool_axis_only(self) -> bool:
+        """tool_rotation = "free" with numerical IK: the rotation about the tool axis is left to it."""
+        return self.spec.tool_rotation == "free" and 5 in self.kin.task_rows and not self.kin.branch_names
 
     # -- dynamics --------------------------------------------------------------------
     def dynamics(self):
@@ -226,32 +205,4 @@ class Machine:
 
     def to_dict(self) -> dict:
         """The machine as `nctraj machines --format json` prints it (SI units)."""
-        lim = self.limits
-        joints = []
-        for j, name in enumerate(self.joint_names):
-            row = {"name": name, "type": "revolute" if self.kin.revolute[j] else "prismatic",
-                   "position": [float(lim.position[j, 0]), float(lim.position[j, 1])],
-                   "velocity": float(lim.velocity[j]), "acceleration": float(lim.acceleration[j]),
-                   "jerk": float(lim.jerk[j]), "home": float(self.home[j])}
-            if np.isfinite(lim.torque[j]):
-                row["torque"] = float(lim.torque[j])
-            joints.append(row)
-        out = {"name": self.name, "kinematics": self.kinematics, "description": self.spec.description,
-               "file": str(self.spec.file), "servo_rate": self.servo_rate,
-               "default_tolerance": self.default_tolerance, "joints": joints,
-               "base_T_work": self.spec.base_T_work.tolist(), "tool_T": self.spec.flange_T_tool.tolist(),
-               "tool_rotation": self.spec.tool_rotation}
-        if self.kin.branch_names:
-            out["config"] = self.kin.branch_names[self.kin.branch_index(self.home, self.spec.config)]
-        if self.urdf is not None:
-            out["urdf"] = str(Path(self.urdf).resolve())
-            out["tool_frame"] = self.tool_frame
-            if self.spec.part_frame is not None:
-                out["part_frame"] = self.spec.part_frame
-        return out
-
-
-def _rotation_steps(T: np.ndarray) -> np.ndarray:
-    """Rotation vectors (k-1, 3), G-code axes, between consecutive orientations (small-angle, from the skew part)."""
-    dR = T[1:, :3, :3] @ np.swapaxes(T[:-1, :3, :3], 1, 2)
-    return 0.5 * np.stack([dR[:, 2, 1] - dR[:, 1, 2], dR[:, 0, 2] - dR[:, 2, 0], dR[:, 1, 0] - dR[:, 0, 1]], axis=1)
+        return machine_dict(self)

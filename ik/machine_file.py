@@ -11,7 +11,10 @@ Format (lengths m, angles rad, SI limits)::
     default_tolerance = 1e-5     # m, path tolerance where G64 P is not given
     home = [0.0, -1.2, ...]      # reference configuration: fixes the IK branch
     config = "..."               # optional branch name, overrides the home's branch
-    tool_rotation = "fixed"      # or "free": rotation about the tool axis (6-axis arms)
+    tool_rotation = "fixed"      # or "free": the rotation about the tool axis of a 3-axis program on an
+                                 # arm is chosen along the path (closed forms: ik.tool_rotation; numerical
+                                 # IK: left to the solver), at most max_tool_rotation_rate rad/m
+    max_tool_rotation_rate = 20.0
     [work]    origin = [x, y, z], rpy = [r, p, y]      # work frame (G-code zero) in the base frame
     [tool]    offset = [x, y, z], rpy = [r, p, y]      # TCP in the tool_frame
     [geometry] ...                                     # closed-form parameters

@@ -64,3 +64,10 @@ def pose_error(T: np.ndarray, T_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray
     dp = np.linalg.norm(T[..., :3, 3] - T_ref[..., :3, 3], axis=-1)
     dR = np.swapaxes(T_ref[..., :3, :3], -1, -2) @ T[..., :3, :3]
     return dp, rotation_angle(dR)
+
+
+def rotation_steps(T: np.ndarray) -> np.ndarray:
+    """Rotation vectors (k-1, 3) between consecutive orientations, in the frame T is given in
+    (small-angle: the skew part of R_{i+1} R_iᵀ)."""
+    dR = T[1:, :3, :3] @ np.swapaxes(T[:-1, :3, :3], 1, 2)
+    return 0.5 * np.stack([dR[:, 2, 1] - dR[:, 1, 2], dR[:, 0, 2] - dR[:, 2, 0], dR[:, 1, 0] - dR[:, 0, 1]], axis=1)

@@ -4,6 +4,9 @@ Each via point starts from the previous solution (the first from the seed, the h
 the configuration stays on the home's branch as long as the path is continuous.  Redundant
 arms (n > 6) add a null-space pull towards home once per point, which keeps the elbow where
 home put it.  Converged when the SE(3) error (log6, m and rad) is below ``TOLERANCE``.
+With tool_rotation = "free" the TCP frame is solved for its position and z axis only (five
+rows of the error), so the rotation about the tool axis follows the warm start and the
+null-space pull, and the Machine checks its rate.
 """
 from __future__ import annotations
 
@@ -15,6 +18,9 @@ from ik.kinematics.base import Kinematics as BaseKinematics
 TOLERANCE = 1e-10
 MAX_ITERATIONS = 100
 NULL_SPACE_GAIN = 0.2
+#: rows of the local log6 error kept when the rotation about the tool (local z) axis is free
+AXIS_ROWS = [0, 1, 2, 3, 4]
+ALL_ROWS = [0, 1, 2, 3, 4, 5]
 
 
 class Kinematics(BaseKinematics):
@@ -29,6 +35,12 @@ class Kinematics(BaseKinematics):
         model = frame.model
         self.revolute = np.array([model.joints[model.getJointId(n)].shortname().startswith("JointModelR")
                                   for n in self.joint_names])
+        # tool_rotation = "free": solve for the TCP's position and z axis only (rows 0-4 of its local error)
+        self.axis_only = spec.tool_rotation == "free"
+        if self.axis_only:
+            from ik.model import FrameKinematics
+
+            self.tcp = FrameKinematics(model, model.getFrameId("tcp"), frame.order)
 
     def fk(self, q):
         return self.frame.fk(np.atleast_2d(q))
@@ -37,12 +49,16 @@ class Kinematics(BaseKinematics):
         return self.frame.jacobian(np.atleast_2d(q))
 
     def solve(self, T, seed, config, rotary=None):
+        if self.axis_only:
+            return dls_path(self.tcp, T @ self.spec.flange_T_tool, seed, redundant=self.n > 6, rows=AXIS_ROWS)
         return dls_path(self.frame, T, seed, redundant=self.n > 6)
 
 
-def dls_path(frame, T: np.ndarray, seed: np.ndarray, redundant: bool = False) -> np.ndarray:
-    """q (k, n) for tool_frame poses T (k, 4, 4), each warm-started from the previous solutions.
+def dls_path(frame, T: np.ndarray, seed: np.ndarray, redundant: bool = False, rows=ALL_ROWS) -> np.ndarray:
+    """q (k, n) for frame poses T (k, 4, 4), each warm-started from the previous solutions.
 
+    ``rows``: the components of the local log6 error to drive to zero (AXIS_ROWS leaves the
+    rotation about the frame's z axis free).
     The start of each point (non-redundant arms) is the quadratic extrapolation of the last three solutions over
     the path parameter (arc length plus 0.1 m per radian of tool rotation), which on smooth
     stretches is already within the tolerance; otherwise chord steps with the last damped
@@ -54,7 +70,7 @@ def dls_path(frame, T: np.ndarray, seed: np.ndarray, redundant: bool = False) ->
     model, data, fid = frame.model, frame.data, frame.frame_id
     s = np.concatenate([[0.0], np.cumsum(_path_steps(T))])
     out = np.empty((len(T), model.nq))
-    solver = _Solver(pin, model, data, fid)
+    solver = _Solver(pin, model, data, fid, rows)
     q = np.array(seed, dtype=float)
     for i, Ti in enumerate(T):
         target = pin.SE3(Ti)
@@ -96,8 +112,8 @@ class _Solver:
     Every joint has one coordinate (ik.model refuses others), so q + dq is pinocchio's integrate.
     """
 
-    def __init__(self, pin, model, data, fid):
-        self.pin, self.model, self.data, self.fid = pin, model, data, fid
+    def __init__(self, pin, model, data, fid, rows=ALL_ROWS):
+        self.pin, self.model, self.data, self.fid, self.rows = pin, model, data, fid, rows
         self.Jp = None  # damped pseudo-inverse of the last Jacobian (local frame, with Jlog6)
         self.J = None
 
@@ -105,14 +121,14 @@ class _Solver:
         self.pin.forwardKinematics(self.model, self.data, q)
         self.pin.updateFramePlacement(self.model, self.data, self.fid)
         iMd = self.data.oMf[self.fid].actInv(target)
-        return iMd, self.pin.log6(iMd).vector
+        return iMd, self.pin.log6(iMd).vector[self.rows]
 
     def refresh(self, q, iMd, e2):
         pin = self.pin
         J = pin.computeFrameJacobian(self.model, self.data, q, self.fid, pin.ReferenceFrame.LOCAL)
-        self.J = pin.Jlog6(iMd.inverse()) @ J
+        self.J = (pin.Jlog6(iMd.inverse()) @ J)[self.rows]
         lam = 1e-12 + 1e-2 * e2
-        self.Jp = self.J.T @ np.linalg.inv(self.J @ self.J.T + lam * np.eye(6))
+        self.Jp = self.J.T @ np.linalg.inv(self.J @ self.J.T + lam * np.eye(len(self.rows)))
 
     def converge(self, target, q):
         last = np.inf

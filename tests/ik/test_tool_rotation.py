@@ -66,7 +66,39 @@ def test_free_rotation_prefers_the_fixed_orientation_when_nothing_limits_it():
     np.testing.assert_allclose(free.solve(via_points(p)).q, fixed.solve(via_points(p)).q, atol=1e-9)
 
 
-def test_numerical_ik_refuses_free_rotation():
-    with pytest.raises(ik.MachineError) as e:
-        ik.load_machine("panda", tool_rotation="free")
-    assert "closed-form" in str(e.value)
+def tight_wrist_panda(tmp_path, **kw):
+    """panda whose last joint may only turn within [0.5, 1.1] rad (home 0.785)."""
+    src = (ik.registry.DATA / "panda.toml").read_text().replace('urdf = "panda.urdf"', f'urdf = "{ik.registry.DATA / "panda.urdf"}"')
+    src = src.replace('name = "panda_joint7"\n', 'name = "panda_joint7"\nposition = [0.5, 1.1]\n')
+    f = tmp_path / "panda_tight.toml"
+    f.write_text(src)
+    return ik.load_machine(f, **kw)
+
+
+def test_numerical_ik_leaves_the_rotation_about_the_tool_axis_free(tmp_path):
+    """panda: an arc that turns the base ~0.9 rad; with the rotation fixed the last joint leaves
+    its (tightened) range, with it free the null-space pull keeps the joint near home."""
+    k = 121
+    ang = np.linspace(-0.45, 0.45, k)
+    centre = -tight_wrist_panda(tmp_path).base_T_work[:3, 3]  # the base axis in the work frame
+    r = np.hypot(*(np.array([0.06, 0.06]) - centre[:2]))
+    p = np.c_[centre[0] + r * np.cos(ang), centre[1] + r * np.sin(ang), np.full(k, 0.01)]
+    t = np.c_[-np.sin(ang), np.cos(ang), np.zeros(k)]
+    with pytest.raises(ik.IKError) as e:
+        tight_wrist_panda(tmp_path).solve(via_points(p, tangent=t))
+    assert "panda_joint7" in str(e.value)
+    m = tight_wrist_panda(tmp_path, tool_rotation="free")
+    jp = m.solve(via_points(p, tangent=t))
+    T = m.tool_pose(jp.q)
+    assert np.abs(T[:, :3, 3] - p).max() < 1e-9
+    np.testing.assert_allclose(T[:, :3, 2], np.tile([0, 0, -1.0], (k, 1)), atol=1e-9)
+    assert np.all((jp.q[:, 6] > 0.5) & (jp.q[:, 6] < 1.1))
+    x = T[:, :3, 0]
+    psi = np.unwrap(np.arctan2(-x[:, 1], x[:, 0]))
+    assert np.ptp(psi) > 0.3  # it did use the freedom
+    ds = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    assert np.all(np.abs(np.diff(psi)) <= m.spec.max_tool_rotation_rate * ds + 1e-9)
+    for i in range(1, k - 1):  # the joint directions move the tool along t and turn it about its axis only
+        V = m.jacobian(jp.q[i]) @ jp.dq_ds[i]
+        np.testing.assert_allclose(V[:3], t[i], atol=1e-9)
+        np.testing.assert_allclose(np.cross(V[3:], T[i, :3, 2]), 0.0, atol=1e-9)

@@ -1,0 +1,33 @@
+"""A machine as data: what `nctraj machines --format json` prints (SI units)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def machine_dict(m) -> dict:
+    """name, kinematics, joints[] (position, velocity, acceleration, jerk, torque where known, home),
+    work frame, TCP, and for URDF machines the absolute urdf path and frames."""
+    lim = m.limits
+    joints = []
+    for j, name in enumerate(m.joint_names):
+        row = {"name": name, "type": "revolute" if m.kin.revolute[j] else "prismatic",
+               "position": [float(lim.position[j, 0]), float(lim.position[j, 1])],
+               "velocity": float(lim.velocity[j]), "acceleration": float(lim.acceleration[j]),
+               "jerk": float(lim.jerk[j]), "home": float(m.home[j])}
+        if np.isfinite(lim.torque[j]):
+            row["torque"] = float(lim.torque[j])
+        joints.append(row)
+    out = {"name": m.name, "kinematics": m.kinematics, "description": m.spec.description,
+           "file": str(m.spec.file), "servo_rate": m.servo_rate, "default_tolerance": m.default_tolerance,
+           "joints": joints, "base_T_work": m.spec.base_T_work.tolist(), "tool_T": m.spec.flange_T_tool.tolist(),
+           "tool_rotation": m.spec.tool_rotation}
+    if m.kin.branch_names:
+        out["config"] = m.kin.branch_names[m.kin.branch_index(m.home, m.spec.config)]
+    if m.urdf is not None:
+        out["urdf"] = str(Path(m.urdf).resolve())
+        out["tool_frame"] = m.tool_frame
+        if m.spec.part_frame is not None:
+            out["part_frame"] = m.spec.part_frame
+    return out
