@@ -19,8 +19,9 @@ def check_rotary_words(rotary: np.ndarray, accepted: str) -> None:
     for c, word in enumerate("ABC"):
         if word not in accepted and len(rotary) and np.any(rotary[:, c] != 0):
             i = int(np.argmax(rotary[:, c] != 0))
-            raise PointError(i, f"the program moves the {word} axis to {rotary[i, c]:.6g} rad, "
-                                f"but the machine follows only {accepted or 'no'} rotary words")
+            has = f"follows only the {', '.join(accepted)} word{'s' if len(accepted) > 1 else ''}" if accepted \
+                else "has no rotary axes"
+            raise PointError(i, f"the program moves the {word} axis to {rotary[i, c]:.6g} rad, but the machine {has}")
 
 
 def check_pose(T: np.ndarray, T_target: np.ndarray, with_orientation: bool) -> None:
