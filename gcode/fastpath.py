@@ -80,10 +80,9 @@ class FastPath:
         keep = plain[tok_line]
         if not keep.any():
             return
-        buf = bytearray(b)
+        buf = b.copy()
         for s0, e0 in zip(starts[~keep].tolist(), ends[~keep].tolist()):
-            buf[s0:e0] = b" " * (e0 - s0)
-        buf = np.frombuffer(buf, np.uint8).copy()
+            buf[s0:e0] = 32
         buf[marks] = 32
         try:
             with warnings.catch_warnings():
@@ -95,21 +94,25 @@ class FastPath:
         if values.size != rows.size:
             return
         word = mk[owner[keep]]
-        new_line = np.flatnonzero(np.diff(rows)) + 1
-        group_start = np.zeros(rows.size, dtype=np.int64)
-        group_start[new_line] = new_line
-        rank = np.arange(rows.size) - np.maximum.accumulate(group_start)
-        self.cols: dict[str, np.ndarray] = {}
-        for ch in self.letters:
-            m = word == ord(ch)
-            r = rows[m]
-            twice = np.bincount(r, minlength=n) > 1
-            plain[twice] = False                                  # one word of a letter per line
-            col = np.full(n, np.nan)
-            col[r] = values[m]
-            if ch == "N":
-                plain[r[rank[m] > 0]] = False                     # N only first
-            self.cols[ch] = col
+        # one (line, letter) table filled by a single scatter; a letter twice on a line
+        # shows as a token whose slot a later token took
+        nl_ = len(self.letters)
+        col_of = np.zeros(256, dtype=np.int64)
+        col_of[np.frombuffer(self.letters.encode(), np.uint8)] = np.arange(nl_)
+        slot = col_of[word] * n + rows
+        table = np.full(n * nl_, np.nan)
+        table[slot] = values
+        taker = np.empty(n * nl_, dtype=np.int64)
+        tok = np.arange(slot.size)
+        taker[slot] = tok
+        plain[rows[taker[slot] != tok]] = False
+        is_n = word == ord("N")
+        if is_n.any():
+            first = np.ones(rows.size, dtype=bool)
+            first[1:] = rows[1:] != rows[:-1]
+            plain[rows[is_n & ~first]] = False                    # N only first
+        table = table.reshape(nl_, n)
+        self.cols = {ch: table[k] for k, ch in enumerate(self.letters)}
         g = self.cols["G"]
         plain[~np.isnan(g) & ~np.isin(g, (0.0, 1.0, 2.0, 3.0))] = False
         plain[self.cols["F"] < 0] = False
