@@ -27,6 +27,9 @@ from planner.timing import TimingError, arrival_times, timing_law
 from planner.trajectory import Trajectory
 
 METHODS = ("double-s", "ruckig", "lfpb", "cubic", "quintic", "toppra")
+#: Methods that bound no jerk by construction (trapezoid blends, C¹ cubics): their
+#: jerk is reported, not repaired.
+JERK_FREE = ("lfpb", "cubic")
 #: Rounds of lowering a unit's bounds where the check finds a limit exceeded.
 REPAIR_ROUNDS = 6
 #: Phase switches of s(t) closer than this (s) to a via arrival are not knots.
@@ -103,7 +106,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     profile = "double-s" if options.method in ("cubic", "quintic") else options.method
     if profile == "toppra":
         from planner.topp import toppra_plan
-        traj, times = toppra_plan(jp, limits, sp, s)
+        traj, times = toppra_plan(jp, limits)
         return Plan(traj, times, row[edges[1:] - 1], bounds, np.zeros(n_units + 1), repaired)
     for _ in range(REPAIR_ROUNDS + 1):
         V, A, J = bounds.V * scale[0], bounds.A * scale[1], bounds.J * scale[2]
@@ -111,11 +114,12 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
         limit[via.dwell[edges] > 0] = 0.0
         v, _ = junction_speeds(np.fmin(limit, 1e12), L, A, J)
         try:
-            law, piece_unit = timing_law(L, v, V, A, J, s[edges[:-1]], profile)
+            law = timing_law(L, v, V, A, J, s[edges[:-1]], profile)
         except TimingError as err:
             raise PlanError(f"cannot time this move: {err}", int(via.line[edges[err.unit + 1]])) from None
         traj, times = _compose(jp, sp, s, law, options.method)
-        over = _units_over(traj, limits, law, piece_unit, times, unit, n_units)
+        quantities = ("velocity", "acceleration") if options.method in JERK_FREE else ("velocity", "acceleration", "jerk")
+        over = _units_over(traj, limits, times, unit, quantities)
         if over is None:
             break
         units, factors = over
@@ -179,12 +183,12 @@ def _with_dwells(traj: Trajectory, t_via: np.ndarray, dwell: np.ndarray, q: np.n
     return Trajectory(np.concatenate(out_b), np.concatenate(out_c), traj.joint_names, np.concatenate(out_l))
 
 
-def _units_over(traj, limits, law, piece_unit, t_via, unit, n_units):
-    """Units where the dense check finds a kinematic limit exceeded, with the factors to lower V, A, J."""
+def _units_over(traj, limits, t_via, unit, quantities):
+    """Units where the dense check finds one of ``quantities`` over its limit, with the factors to lower V, A, J."""
     from planner.verify import verify
 
     report = verify(traj, limits)
-    kin = [v for v in report.violations if v.quantity in ("velocity", "acceleration", "jerk")]
+    kin = [v for v in report.violations if v.quantity in quantities]
     if not kin:
         return None
     units, factors = [], []

@@ -83,13 +83,12 @@ def _book(kind):
 
 
 def timing_law(L: np.ndarray, v: np.ndarray, V: np.ndarray, A: np.ndarray, J: np.ndarray,
-               s0: np.ndarray, method: str = "double-s") -> tuple[Trajectory, np.ndarray]:
-    """s(t) over all units (unit u spans [s0[u], s0[u] + L[u]] from speed v[u] to v[u+1]),
-    and the unit of every piece."""
+               s0: np.ndarray, method: str = "double-s") -> Trajectory:
+    """s(t) over all units: unit u spans [s0[u], s0[u] + L[u]] from speed v[u] to v[u+1]."""
     if method not in PROFILES:
         raise ValueError(f"unknown timing profile '{method}' (one of {', '.join(PROFILES)})")
     one = _Ruckig1D() if method == "ruckig" else _book(method)
-    breaks, coeffs, units = [np.zeros(1)], [], []
+    breaks, coeffs = [np.zeros(1)], []
     t = 0.0
     for u in range(L.size):
         if L[u] <= 0:
@@ -105,11 +104,10 @@ def timing_law(L: np.ndarray, v: np.ndarray, V: np.ndarray, A: np.ndarray, J: np
         full[:, 0] += s0[u]
         coeffs.append(full)
         breaks.append(t + b[1:])
-        units.append(np.full(c.shape[0], u))
         t += b[-1]
     if not coeffs:
-        return Trajectory(np.array([0.0, 0.0]), np.zeros((1, 4, 1))), np.zeros(1, int)
-    return Trajectory(np.concatenate(breaks), np.concatenate(coeffs)[:, :, None]), np.concatenate(units)
+        return Trajectory(np.array([0.0, 0.0]), np.zeros((1, 4, 1)))
+    return Trajectory(np.concatenate(breaks), np.concatenate(coeffs)[:, :, None])
 
 
 def arrival_times(law: Trajectory, s: np.ndarray) -> np.ndarray:

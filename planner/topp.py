@@ -104,3 +104,47 @@ def topp_pieces(jp: JointPath, limits: JointLimits) -> list[ToppPiece]:
 def topp_bound(jp: JointPath, limits: JointLimits) -> float:
     """Cycle time (s) of the velocity/acceleration time-optimal parametrisation plus the dwells."""
     return float(sum(p.duration for p in topp_pieces(jp, limits)) + np.sum(jp.via.dwell))
+
+
+def toppra_plan(jp: JointPath, limits: JointLimits, knot_rate: float = 200.0):
+    """The ``toppra`` method: the time-optimal vel/acc parametrisation itself as the trajectory.
+
+    Each stop-to-stop stretch's toppra trajectory is sampled (q, q̇, q̈) at every
+    via arrival and at ``knot_rate`` Hz and joined by quintics.  toppra bounds
+    no jerk, so the report shows what jerk this costs.  Returns the trajectory
+    and the via arrival times.
+    """
+    from planner.hermite import hermite
+    from planner.trajectory import Trajectory
+
+    n = limits.velocity.size
+    times = np.zeros(len(jp))
+    parts, t0 = [], 0.0
+    for piece in topp_pieces(jp, limits):
+        tr, T = piece.trajectory, piece.duration
+        grid = np.linspace(0.0, T, max(2, int(np.ceil(T * knot_rate)) + 1))
+        s_grid = tr(grid)[:, n]
+        s_via = _path_parameter(jp, piece.first, piece.last)
+        t_via = np.interp(s_via, s_grid, grid)
+        t_via[0], t_via[-1] = 0.0, T
+        knots = np.union1d(grid, t_via)
+        knots = knots[np.concatenate([[True], np.diff(knots) > 1e-9])]
+        q, qd, qdd = (tr(knots, k)[:, :n] for k in range(3))
+        line = jp.via.line[np.clip(piece.first + np.searchsorted(t_via, knots), piece.first, piece.last)]
+        times[piece.first:piece.last + 1] = t0 + t_via
+        part = hermite(knots, q, qd, qdd, jp.joint_names, line)
+        parts.append(part)
+        t0 += T + jp.via.dwell[piece.last]
+        if jp.via.dwell[piece.last] > 0:
+            parts.append(_hold(jp.q[piece.last], jp.via.dwell[piece.last], jp))
+    if not parts:
+        return _hold(jp.q[0], float(np.sum(jp.via.dwell)), jp), times
+    return Trajectory.concatenate(parts), times
+
+
+def _hold(q, duration, jp):
+    from planner.trajectory import Trajectory
+
+    c = np.zeros((1, 6, q.size))
+    c[0, 0] = q
+    return Trajectory(np.array([0.0, duration]), c, jp.joint_names, jp.via.line[:1])
