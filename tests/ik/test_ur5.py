@@ -157,3 +157,30 @@ def test_a_user_urdf_with_numerical_ik_agrees_with_the_closed_form(tmp_path, ur5
     a, b = user.solve(via_points(pts)), closed.solve(via_points(pts))
     np.testing.assert_allclose(a.q, b.q, atol=1e-8)
     assert np.abs(user.tool_position(a.q) - pts).max() < 1e-9
+
+
+def test_a_joint_that_would_have_to_wrap_is_reported(tmp_path):
+    """Wrist 3 limited to [-pi, pi]: turning the tool about the vertical (C words) by 2.5 rad one
+    way takes it past pi; the continuous path cannot wrap back by 2 pi, so that line is named."""
+    src = (ik.registry.DATA / "ur5.toml").read_text().replace('urdf = "ur5.urdf"', f'urdf = "{ik.registry.DATA / "ur5.urdf"}"')
+    f = tmp_path / "ur5_wrist_pi.toml"
+    f.write_text(src.replace('name = "wrist_3_joint"\n', 'name = "wrist_3_joint"\nposition = [-3.141592653589793, 3.141592653589793]\n'))
+    m = ik.load_machine(f)
+    c = np.linspace(0.0, 2.5, 26)
+    pts = np.tile([0.06, 0.06, 0.01], (26, 1))
+    results = {}
+    for sign in (1.0, -1.0):
+        try:
+            jp = m.solve(via_points(pts, rotary=np.c_[np.zeros(26), np.zeros(26), sign * c], line=np.arange(40, 66)))
+            results[sign] = jp.q[:, 5]
+        except ik.IKError as e:
+            results[sign] = e
+    errors = [r for r in results.values() if isinstance(r, ik.IKError)]
+    turns = [r for r in results.values() if not isinstance(r, ik.IKError)]
+    assert len(errors) == 1 and len(turns) == 1  # one way stays inside [-pi, pi], the other leaves it
+    assert np.ptp(turns[0]) == pytest.approx(2.5, abs=1e-9)  # wrist 3 follows C one to one
+    e = errors[0]
+    assert "wrist_3_joint" in str(e) and "must wrap by" in str(e)
+    q6_home = 1.3013
+    first_past_pi = 40 + int(np.argmax(q6_home + c > np.pi))
+    assert e.line == first_past_pi
