@@ -1,6 +1,7 @@
 """Parse speed: gcode.parse vs gcodeparser and pygcode on the same generated programs, same run.
 
-Programs (issue 3): a 200k-line 3D-surfacing raster of short G1 moves and a
+Programs (issue 3): a 200k-line 3D-surfacing raster of short G1 moves (once with
+G1 on every line, once with modal lines, which gcodeparser skips unread) and a
 200k-line arc-heavy program (G2/G3 with I J).  gcode.parse runs with full
 semantics (modal state, units, offsets, radius check, toolpath arrays).
 gcodeparser tokenises lines (and drops the lines without a G word, i.e. most
@@ -28,8 +29,9 @@ import gcode
 PYGCODE_LINES = 20_000
 
 
-def surfacing(n: int) -> str:
-    """Raster over z = 2 sin(x/7) cos(y/5) - 3 (mm), 0.2 mm steps, modal G1 lines."""
+def surfacing(n: int, g_word: str = "") -> str:
+    """Raster over z = 2 sin(x/7) cos(y/5) - 3 (mm), 0.2 mm steps; ``g_word`` starts each
+    line ("" = modal lines, as many CAM posts write them; "G1 " = every line has it)."""
     out = ["G21 G90 G17", "G0 Z5", "G0 X0 Y0", "G1 Z-3 F1200"]
     per_row = 500
     for i in range(n - len(out)):
@@ -37,7 +39,7 @@ def surfacing(n: int) -> str:
         x = 0.2 * (k if row % 2 == 0 else per_row - 1 - k)
         y = 0.5 * row
         z = 2 * math.sin(x / 7) * math.cos(y / 5) - 3
-        out.append(f"X{x:.3f} Y{y:.3f} Z{z:.4f}")
+        out.append(f"{g_word}X{x:.3f} Y{y:.3f} Z{z:.4f}")
     return "\n".join(out) + "\n"
 
 
@@ -117,7 +119,8 @@ def main() -> None:
     ap.add_argument("--lines", type=int, default=200_000)
     ap.add_argument("--big", type=int, default=0)
     a = ap.parse_args()
-    bench("3D surfacing, short G1 moves", surfacing(a.lines))
+    bench("3D surfacing, short G1 moves, G1 on every line", surfacing(a.lines, "G1 "))
+    bench("3D surfacing, short G1 moves, modal lines (gcodeparser drops them)", surfacing(a.lines))
     bench("arc-heavy, G2/G3 I J", arcs(a.lines))
     if a.big:
         big(a.big)

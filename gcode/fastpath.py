@@ -172,6 +172,9 @@ class FastPath:
         cur = off.to_program(it.pos, s.coord)
         prog = np.empty((k + 1, 6))
         for c in range(6):
+            if not given[c].any():
+                prog[:, c] = cur[c]
+                continue
             w = words[c] * (u if c < 3 else DEG)
             prog[0, c] = cur[c]
             if s.absolute:
