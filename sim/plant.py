@@ -4,9 +4,13 @@ The plant is the *true* machine: its model may carry a payload at the tool the
 controller does not know about, its joints feel viscous and Coulomb friction
 τ_f = F_v θ̇ + F_c sign(θ̇), and its drives saturate at the machine's torque
 limits.  Forward dynamics is pinocchio's ABA; energy uses pinocchio's kinetic
-and potential energy of the same model.  Coulomb friction is F_c sign(θ̇)
-without stiction: a joint it stops chatters about zero velocity by about
-h F_c / I per step of h seconds.
+and potential energy of the same model.
+
+Friction acts on the velocity after each integration step (operator
+splitting), implicitly, because the UR5's wrist has ~1e-4 kg·m² and any
+explicit friction term at a 1-2 ms step would be stiff: the viscous part is
+backward Euler, (I + h M⁻¹F_v) θ̇' = θ̇; the Coulomb part is the impulse
+-h M⁻¹F_c sign(θ̇), and a joint it would reverse stops instead (stiction).
 """
 from __future__ import annotations
 
@@ -16,7 +20,10 @@ import numpy as np
 
 
 def _per_joint(value, n: int, name: str) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim > 1 or arr.size not in (1, n):
+        raise ValueError(f"{name} needs 1 or {n} values, got {arr.size}")
+    arr = np.broadcast_to(arr.reshape(-1)[0] if arr.size == 1 else arr, (n,)).copy()
     if np.any(arr < 0) or np.any(np.isnan(arr)):
         raise ValueError(f"{name} must be non-negative per joint, got {value!r}")
     return arr
@@ -81,16 +88,33 @@ class Plant:
         return bool(np.any(np.isfinite(self.torque_limit)))
 
     def friction(self, qd: np.ndarray) -> np.ndarray:
-        """Friction torque τ_f opposing the motion."""
+        """Friction torque τ_f = F_v θ̇ + F_c sign(θ̇) opposing the motion."""
         return self.viscous * qd + self.coulomb * np.sign(qd)
+
+    def friction_step(self, data, q: np.ndarray, qd: np.ndarray, h: float) -> np.ndarray:
+        """The velocity after ``h`` seconds of friction alone at configuration q (see the module doc)."""
+        import pinocchio as pin
+
+        Minv = pin.computeMinverse(self.model, data, q)
+        v = qd
+        if np.any(self.viscous):
+            v = np.linalg.solve(np.eye(self.n) + h * Minv * self.viscous[None, :], v)
+        if np.any(self.coulomb):
+            after = v - h * Minv @ (self.coulomb * np.sign(v))
+            v = np.where(after * v > 0, after, 0.0)
+        return v
+
+    @property
+    def revolute(self) -> np.ndarray:
+        """(n,) True for revolute joints (rad, N·m), False for prismatic ones (m, N)."""
+        return np.array([self.model.joints[j].shortname().startswith("JointModelR")
+                         for j in range(1, self.model.njoints)])
 
     def encoder_resolution(self, counts: int) -> np.ndarray:
         """One count of an encoder with ``counts`` per revolution (revolute) or per metre (prismatic)."""
         if counts <= 0:
             raise ValueError("encoder counts must be positive")
-        revolute = [self.model.joints[j].shortname().startswith("JointModelR")
-                    for j in range(1, self.model.njoints)]
-        return np.where(revolute, 2 * np.pi, 1.0) / counts
+        return np.where(self.revolute, 2 * np.pi, 1.0) / counts
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Total mechanical energy ½θ̇ᵀMθ̇ + V(θ) at each row of (k, n) states (J)."""

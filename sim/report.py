@@ -19,6 +19,7 @@ from sim.plant import Plant
 from sim.simulate import SimResult
 
 CONTOUR_WINDOW = 0.25  # s of path either side searched for the nearest point
+NEIGHBOURS = 3  # path segments each side of the nearest vertex checked exactly
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -44,8 +45,9 @@ def contour_error(actual: np.ndarray, path: np.ndarray, window: int) -> np.ndarr
 
     For point i the nearest path vertex j is searched in [i - window, i + window],
     first every ``stride`` vertices, then around the best of those; the distance is
-    then to the two path segments meeting at j (exact for a path sampled densely
-    compared with its curvature, as a servo-rate path is).
+    then to the path segments within NEIGHBOURS of j (exact unless the path turns
+    by more than a right angle within that many samples of the point's offset;
+    a servo-rate path is far denser than that).
     """
     k = len(actual)
     if k < 2:
@@ -60,9 +62,8 @@ def contour_error(actual: np.ndarray, path: np.ndarray, window: int) -> np.ndarr
     centre = rows + coarse + window                                            # index into padded, minus stride
     j = rows + coarse + _nearest_in(fine[centre], actual) - stride
     j = np.clip(j, 0, k - 1)
-    before = _segment_distance(actual, path[np.maximum(j - 1, 0)], path[j])
-    after = _segment_distance(actual, path[j], path[np.minimum(j + 1, k - 1)])
-    return np.minimum(before, after)
+    return np.min([_segment_distance(actual, path[np.clip(j + s, 0, k - 1)], path[np.clip(j + s + 1, 0, k - 1)])
+                   for s in range(-NEIGHBOURS, NEIGHBOURS)], axis=0)
 
 
 def _rate(result: SimResult) -> float:
@@ -89,6 +90,7 @@ def summary(result: SimResult, plant: Plant, controller: str, joint_names, tool:
     doc = {
         "controller": controller,
         "joint_names": list(joint_names),
+        "joint_units": ["rad" if r else "m" for r in plant.revolute],
         "duration": float(result.t[-1] - result.t[0]),
         "rate": _rate(result),
         "joint_error_rms": np.sqrt(np.mean(e ** 2, axis=0)).tolist(),
@@ -198,7 +200,7 @@ def render_html(doc: dict, result: SimResult, plant: Plant, tool: tuple[np.ndarr
     limit = plant.torque_limit
     plots = [
         svg_plot(t, [(n, 1e3 * result.error[:, j]) for j, n in enumerate(names)],
-                 "Joint tracking error θ_d - θ", "mrad"),
+                 "Joint tracking error θ_d - θ", "mrad" if all(plant.revolute) else "mrad or mm"),
         svg_plot(t, [("contour", contour)], "Tool-tip contour error", "µm",
                  marker=(doc["contour_error_time"], doc["contour_error_max_um"],
                          f"{doc['contour_error_max_um']:.1f} µm, line {doc['contour_error_line']}")),
@@ -216,9 +218,10 @@ def render_html(doc: dict, result: SimResult, plant: Plant, tool: tuple[np.ndarr
                               dashed=[(f"true {n}", float(v)) for n, v in
                                       zip(result.estimate_names, result.estimate_truth)]))
     ratios = ["-" if r is None else f"{100 * r:.1f} %" for r in doc["torque_peak_ratio"]]
+    milli = ["m" + u for u in doc["joint_units"]]
     rows = "".join(
-        f"<tr><td>{html.escape(n)}</td><td>{1e3 * doc['joint_error_rms'][j]:.4g}</td>"
-        f"<td>{1e3 * doc['joint_error_max'][j]:.4g}</td><td>{doc['torque_peak'][j]:.4g}</td>"
+        f"<tr><td>{html.escape(n)}</td><td>{1e3 * doc['joint_error_rms'][j]:.4g} {milli[j]}</td>"
+        f"<td>{1e3 * doc['joint_error_max'][j]:.4g} {milli[j]}</td><td>{doc['torque_peak'][j]:.4g}</td>"
         f"<td>{ratios[j]}</td></tr>" for j, n in enumerate(names))
     facts = {k: doc[k] for k in ("controller", "duration", "rate", "contour_error_line", "contour_error_text",
                                  "diverged_at") if k in doc}
@@ -233,6 +236,6 @@ def render_html(doc: dict, result: SimResult, plant: Plant, tool: tuple[np.ndarr
             f"<h1>{html.escape(title)}</h1><table>{fact_rows}</table>"
             f"<p>Contour error max <b>{doc['contour_error_max_um']:.2f} µm</b> at t = "
             f"{doc['contour_error_time']:.3f} s, G-code line {doc['contour_error_line']}.</p>"
-            "<table><tr><th>joint</th><th>error RMS (mrad)</th><th>error max (mrad)</th>"
-            f"<th>peak |τ| (N·m)</th><th>peak / limit</th></tr>{rows}</table>"
+            "<table><tr><th>joint</th><th>error RMS</th><th>error max</th>"
+            f"<th>peak |τ| (N·m or N)</th><th>peak / limit</th></tr>{rows}</table>"
             + "\n".join(f"<div>{p}</div>" for p in plots) + "</body></html>\n")

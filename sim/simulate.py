@@ -70,14 +70,11 @@ def reference(trajectory: Trajectory, t: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def _acceleration(plant: Plant, data):
-    """θ̈ = ABA(θ, θ̇, τ - τ_f): the plant's forward dynamics, friction included when it has any."""
+    """θ̈ = ABA(θ, θ̇, τ): the plant's rigid-body forward dynamics (friction is applied per step)."""
     import pinocchio as pin
 
     aba, model = pin.aba, plant.model
-    if not plant.has_friction:
-        return lambda q, qd, tau: aba(model, data, q, qd, tau)
-    friction = plant.friction
-    return lambda q, qd, tau: aba(model, data, q, qd, tau - friction(qd))
+    return lambda q, qd, tau: aba(model, data, q, qd, tau)
 
 
 def _euler(f, dt):
@@ -121,6 +118,12 @@ def _stepper(plant: Plant, data, dt: float, integrator: str, substeps: int):
         raise ValueError("substeps must be >= 1")
     h = dt / substeps
     one = INTEGRATOR_STEPS[integrator](_acceleration(plant, data), h)
+    if plant.has_friction:
+        smooth, friction_step = one, plant.friction_step
+
+        def one(q, qd, tau):
+            q, qd = smooth(q, qd, tau)
+            return q, friction_step(data, q, qd, h)
     if substeps == 1:
         return one
 

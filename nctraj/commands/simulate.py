@@ -154,11 +154,12 @@ def render_text(doc: dict, saturated: list[str]) -> str:
            f"{'simulated:':<14}{doc['duration']:.3f} s in {doc['wall_seconds']:.2f} s "
            f"({doc['duration'] / max(doc['wall_seconds'], 1e-9):.0f}x real time)", ""]
     width = max(len(n) for n in doc["joint_names"])
-    out.append("joint".ljust(width + 2) + f"{'err rms (mrad)':>16}{'err max (mrad)':>16}{'peak |τ|/limit':>16}")
+    out.append("joint".ljust(width + 2) + f"{'error rms':>16}{'error max':>16}{'peak |τ|/limit':>16}")
     for j, n in enumerate(doc["joint_names"]):
-        r = doc["torque_peak_ratio"][j]
-        out.append(n.ljust(width + 2) + f"{1e3 * doc['joint_error_rms'][j]:16.4f}"
-                   f"{1e3 * doc['joint_error_max'][j]:16.4f}" + (f"{100 * r:15.1f}%" if r is not None else f"{'-':>16}"))
+        r, unit = doc["torque_peak_ratio"][j], "m" + doc["joint_units"][j]
+        out.append(n.ljust(width + 2) + f"{1e3 * doc['joint_error_rms'][j]:11.4f} {unit:<4}"
+                   f"{1e3 * doc['joint_error_max'][j]:11.4f} {unit:<4}"
+                   + (f"{100 * r:15.1f}%" if r is not None else f"{'-':>16}"))
     out.append("")
     text = f": {doc['contour_error_text']}" if doc["contour_error_text"] else ""
     out.append(f"contour error max {doc['contour_error_max_um']:.2f} µm at t={doc['contour_error_time']:.3f} s, "

@@ -108,10 +108,38 @@ def test_coulomb_friction_stops_a_flywheel_in_closed_form_time():
 
 
 def test_viscous_friction_decays_exponentially():
+    # I ω̇ = -F_v ω: ω = ω₀ e^(-F_v t / I); backward Euler is first order, so 1 kHz is ~1e-4 off.
     model, tip = spinner(0.5)
     plant = Plant.build(model, tip, viscous=0.25)
-    r = simulate(plant, Zero(), still([0.0], 2.0), 1000.0, qd0=[1.0], integrator="rk4")
-    assert np.allclose(r.qd[:, 0], np.exp(-0.5 * r.t), atol=1e-8)
+    errors = []
+    for rate in (1000.0, 2000.0):
+        r = simulate(plant, Zero(), still([0.0], 2.0), rate, qd0=[1.0], integrator="rk4")
+        errors.append(np.abs(r.qd[:, 0] / np.exp(-0.5 * r.t) - 1).max())
+    assert errors[0] < 3e-4 and 1.8 < errors[0] / errors[1] < 2.2
+
+
+def test_stiff_friction_on_a_light_joint_stays_stable():
+    # 1e-4 kg·m² with F_v = 2 N·m·s/rad: time constant 50 µs, 40x shorter than the 2 ms step.
+    # Explicit friction would blow up; the implicit step decays monotonically to rest.
+    model, tip = spinner(1e-4)
+    plant = Plant.build(model, tip, viscous=2.0, coulomb=0.05)
+    r = simulate(plant, Zero(), still([0.0], 0.2), 500.0, qd0=[5.0])
+    assert r.diverged_at is None
+    assert np.all(np.diff(r.qd[:, 0]) <= 0) and np.all(r.qd[:, 0] >= 0) and r.qd[-1, 0] == 0.0
+
+
+@pytest.mark.parametrize("rate", [500.0, 2000.0])
+def test_friction_only_dissipates_energy(rate):
+    # τ = 0 with friction: dE/dt = -θ̇ᵀτ_f ≤ 0.  The clamped Coulomb impulse is dissipative to
+    # first order; when a joint sticks it can hand back ~1 mJ (measured 1.3 mJ, of a 68 J drop).
+    rise = 5e-3
+    import ik
+
+    model, tool = ik.load_machine("ur5").dynamics()
+    plant = Plant.build(model, tool, viscous=[2.0, 2.0, 1.0, 0.1, 0.1, 0.1], coulomb=[1.0, 1.0, 0.5, 0.05, 0.05, 0.05])
+    r = simulate(plant, Zero(), still(np.array([0.0, -0.5, 0.5, -1.0, 1.0, 0.0]), 3.0), rate)
+    E = plant.energy(r.q[::int(rate / 500)], r.qd[::int(rate / 500)])
+    assert np.all(np.diff(E) <= rise) and E[-1] < E[0] - 50.0
 
 
 def test_drive_saturates_at_the_torque_limit():

@@ -11,13 +11,15 @@ from sim.report import contour_error, render_html, summary, tool_errors
 from sim.simulate import simulate
 
 
-def brute_force(actual, path):
-    """Distance from each point to every segment of the polyline, minimised (O(k²))."""
+def brute_force(actual, path, window):
+    """Distance from each point i to every path segment starting within ±window of i (O(k²))."""
     a, d = path[:-1], np.diff(path, axis=0)
     dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
     rel = actual[:, None, :] - a[None]
     u = np.clip(np.einsum("kij,ij->ki", rel, d) / dd, 0, 1)
-    return np.linalg.norm(rel - u[..., None] * d[None], axis=2).min(axis=1)
+    dist = np.linalg.norm(rel - u[..., None] * d[None], axis=2)
+    i, seg = np.arange(len(actual))[:, None], np.arange(len(a))[None, :]
+    return np.where(np.abs(seg - i) <= window, dist, np.inf).min(axis=1)
 
 
 @settings(max_examples=25, deadline=None)
@@ -29,8 +31,8 @@ def test_contour_error_matches_brute_force_on_smooth_paths(seed, lag, offset):
     path = np.stack([0.2 * np.sin(2 * np.pi * f * s + p) for f, p in zip(freq, rng.uniform(0, 6, 3))], axis=1)
     actual = np.roll(path, lag, axis=0) + offset * rng.standard_normal(path.shape)
     actual[:lag] = path[0]
-    ours = contour_error(actual, path, window=40)
-    assert np.allclose(ours, brute_force(actual, path), atol=1e-12)
+    ours = contour_error(actual, path, window=40)   # these Lissajous paths cross themselves
+    assert np.allclose(ours, brute_force(actual, path, 40), atol=1e-12)
 
 
 def test_lag_along_the_path_is_not_contour_error():
