@@ -19,6 +19,7 @@ Format (lengths m, angles rad, SI limits)::
     [tool]    offset = [x, y, z], rpy = [r, p, y]      # TCP in the tool_frame
     [geometry] ...                                     # closed-form parameters
     [[joint]] name, position = [lo, hi], velocity, acceleration, jerk, torque
+    [stock]   min = [x, y, z], max = [x, y, z]          # material box in the G-code frame (planner.stock)
 """
 from __future__ import annotations
 
@@ -39,7 +40,8 @@ except ModuleNotFoundError:  # python < 3.11
 TOOL_ROTATIONS = ("fixed", "free")
 _TOP_KEYS = {"name", "kinematics", "description", "urdf", "tool_frame", "servo_rate",
              "default_tolerance", "home", "part_frame", "config", "tool_rotation", "tool_orientation",
-             "max_tool_rotation_rate", "work", "tool", "geometry", "joint"}
+             "max_tool_rotation_rate", "work", "tool", "geometry", "joint",
+             "stock"}  # [stock] min/max: read by planner.stock for the rapid-through-material check
 _JOINT_KEYS = {"name", "position", "velocity", "acceleration", "jerk", "torque"}
 
 

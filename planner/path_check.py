@@ -1,7 +1,7 @@
 """Feed and path deviation of a trajectory against the programmed toolpath, per G-code line.
 
 The trajectory is sampled densely (every breakpoint, points inside every
-piece, a uniform grid at least at the servo rate); forward kinematics gives
+piece, a uniform grid at the servo rate); forward kinematics gives
 the tool tip p(t) and its velocity J(q) q̇ in the G-code frame.  Each sample
 is matched to the programmed segments of its G-code line (and their
 neighbours, which blends at corners reach into), in program order; its path
@@ -24,7 +24,8 @@ from planner.verify import Violation, dense_times
 
 #: Relative band around the programmed feed: faster is a violation, slower counts as time below feed.
 FEED_TOL = 0.01
-#: Lowest rate (Hz) of the uniform part of the sample grid, and points inside every piece (odd: the middle is one).
+#: Rate (Hz) of the uniform part of the sample grid for machines without a servo rate,
+#: and points inside every piece (odd: the middle is one).
 PATH_RATE = 1000.0
 POINTS_PER_PIECE = 5
 #: Runs of the toolpath searched ahead of the current one when matching a line (program order).
@@ -97,8 +98,20 @@ class PathCheck:
                 "tool_peak_ratio": ratio}
 
 
+#: The URDF model's tool position must match the machine's own FK this closely (m) to be used.
+FK_AGREEMENT = 1e-9
+FK_PROBES = 16
+
+
 def tool_motion(machine, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Tool-tip positions (k, 3) and velocities J_v(q) q̇ (k, 3) in the G-code frame."""
+    """Tool-tip positions (k, 3) and velocities J_v(q) q̇ (k, 3) in the G-code frame.
+
+    From the machine's URDF model, vectorised (planner.tool_kinematics), when it agrees with
+    the machine's own forward kinematics on probe samples; else from the machine's FK and Jacobian.
+    """
+    fast = _urdf_motion(machine, q, qd)
+    if fast is not None:
+        return fast
     jac = getattr(machine, "jacobians", None) or getattr(machine, "_jacobians", None)
     pos, vel = np.empty((len(q), 3)), np.empty((len(q), 3))
     for s in range(0, len(q), CHUNK):
@@ -109,9 +122,29 @@ def tool_motion(machine, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.
     return pos, vel
 
 
+def _urdf_motion(machine, q, qd):
+    dyn = machine.dynamics() if hasattr(machine, "dynamics") else None
+    if dyn is None or not len(q):
+        return None
+    from planner.tool_kinematics import FrameMotion
+
+    try:
+        motion = FrameMotion(dyn[0], dyn[1], tuple(machine.joint_names))
+    except ValueError:
+        return None
+    T = np.linalg.inv(machine.base_T_work)
+    probe = np.unique(np.linspace(0, len(q) - 1, FK_PROBES).astype(int))
+    p, _ = motion(q[probe], qd[probe])
+    if np.abs(p @ T[:3, :3].T + T[:3, 3] - machine.tool_position(q[probe])).max() > FK_AGREEMENT:
+        return None
+    pos, vel = motion(q, qd)
+    return pos @ T[:3, :3].T + T[:3, 3], vel @ T[:3, :3].T
+
+
 def sample_times(traj: Trajectory, rate: float) -> np.ndarray:
-    """Breakpoints, POINTS_PER_PIECE inside every piece and a uniform grid at ``rate``."""
-    return dense_times(traj, rate=max(rate, PATH_RATE), per_piece=POINTS_PER_PIECE)
+    """Breakpoints, POINTS_PER_PIECE inside every piece and a uniform grid at ``rate`` (the servo rate:
+    the instants the controller is commanded at)."""
+    return dense_times(traj, rate=rate, per_piece=POINTS_PER_PIECE)
 
 
 def _weights(t: np.ndarray) -> np.ndarray:
@@ -227,21 +260,23 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
     """Segment of each sample (nearest among its line's rows, else nearest candidate) and its
     distance from the programmed path (nearest candidate)."""
     geometry = geometry or SegmentGeometry(tp)
-    known = np.isin(line, tp.line)
-    if not known.all() and not known.any() and len(tp) <= 4096:
+    if not np.isin(line, tp.line).any() and len(tp) <= 4096:
         lo, hi = np.zeros(line.size, np.int64), np.full(line.size, len(tp))  # no lines at all: every row
     else:
         lo, hi = candidate_ranges(tp.line, line)
-    counts = hi - lo
-    owner = np.repeat(np.arange(line.size), counts)
-    first = np.cumsum(counts) - counts
-    seg = lo[owner] + (np.arange(owner.size) - first[owner])
-    d = geometry.distance(p[owner], seg)
-    deviation = np.minimum.reduceat(d, first) if owner.size else np.zeros(0)
-    foreign = tp.line[seg] != line[owner]
-    order = np.lexsort((d, foreign, owner))
-    best = order[first]
-    return seg[best], deviation
+    deviation = np.full(line.size, np.inf)
+    own = np.full(line.size, np.inf)  # distance to the nearest row of the sample's own line
+    seg = lo.copy()
+    for k in range(int((hi - lo).max()) if line.size else 0):  # k-th candidate of every sample that has one
+        i = np.flatnonzero(lo + k < hi)
+        rows = lo[i] + k
+        d = geometry.distance(p[i], rows)
+        deviation[i] = np.minimum(deviation[i], d)
+        same = tp.line[rows] == line[i]
+        better = np.where(same, d < own[i], ~np.isfinite(own[i]) & (d <= deviation[i]))
+        seg[i[better]] = rows[better]
+        own[i[better & same]] = d[better & same]
+    return seg, deviation
 
 
 def _per_line_violations(mask, quantity, t, line, value, limit) -> list[Violation]:

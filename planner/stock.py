@@ -109,8 +109,8 @@ class Stock:
         hit[test] = self.contains(samples.position[test])
         if not hit.any():
             return []
-        step = np.zeros(len(samples.t))
-        step[1:] = np.linalg.norm(np.diff(samples.position, axis=0), axis=1)
+        step = np.zeros(len(samples.t))  # path length between consecutive samples both inside
+        step[1:] = np.linalg.norm(np.diff(samples.position, axis=0), axis=1) * hit[:-1]
         out = []
         for ln in np.unique(samples.line[hit]):
             on = hit & (samples.line == ln)

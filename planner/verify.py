@@ -25,8 +25,8 @@ ABS_TOL = 1e-9
 #: Dense grid: at least this rate (Hz) and this many samples inside every piece.
 GRID_RATE = 2000.0
 SAMPLES_PER_PIECE = 4
-#: Torque (one inverse-dynamics call per sample) is checked on a uniform grid at
-#: least this fast and at least at the machine's servo rate, plus every breakpoint.
+#: Torque (one inverse-dynamics call per sample) is checked on a uniform grid at the
+#: machine's servo rate (this rate when none is given), plus every breakpoint.
 TORQUE_RATE = 1000.0
 #: Samples evaluated per chunk (bounds memory on long programs).
 CHUNK = 200_000
@@ -139,9 +139,9 @@ TorqueFn = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
 def torque_times(traj: Trajectory, rate: float) -> np.ndarray:
-    """Every breakpoint and a uniform grid at ``rate`` (≥ TORQUE_RATE): where inverse dynamics is evaluated."""
+    """Every breakpoint and a uniform grid at ``rate``: where inverse dynamics is evaluated."""
     b = traj.breaks
-    return np.unique(np.concatenate([b, np.arange(b[0], b[-1], 1.0 / max(rate, TORQUE_RATE))]))
+    return np.unique(np.concatenate([b, np.arange(b[0], b[-1], 1.0 / rate)]))
 
 
 def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | None = None,

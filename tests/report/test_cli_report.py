@@ -113,3 +113,44 @@ def test_velocity_jump_between_pieces_is_an_infinite_acceleration():
     assert acc[0].value == np.inf
     c[1, 1, 0] = 0.01  # no jump: clean
     assert verify(Trajectory(np.array([0.0, 1.0, 2.0]), c, MILL.joint_names), MILL.limits).ok
+
+
+RAPIDS = """G21 G90
+G0 X0 Y0 Z5
+G0 X0 Y0 Z-2
+G1 X20 F600
+G0 Z5
+G0 X40
+M2
+"""
+
+
+def test_machine_file_stock_flags_the_rapid_plunge_only(tmp_path, make_min_jerk):
+    from ik.registry import machine_path
+
+    toml = machine_path("mill3").read_text().replace('urdf = "mill3.urdf"', f'urdf = "{machine_path("mill3").parent / "mill3.urdf"}"')
+    machine = tmp_path / "mill_with_stock.toml"
+    machine.write_text(toml + "\n[stock]\nmin = [-0.01, -0.01, -0.01]\nmax = [0.03, 0.01, 0.0]\n")
+    nc = tmp_path / "rapids.nc"
+    nc.write_text(RAPIDS)
+    tp = gcode.parse(RAPIDS).toolpath
+    length = np.linalg.norm(tp.end - tp.start, axis=1)
+    traj = make_min_jerk(tp, 1.875 * length / np.where(np.isfinite(tp.feed), tp.feed, 0.01), ORIGIN, MILL.joint_names)
+    npz = tmp_path / "rapids.npz"
+    write_trajectory(npz, traj)
+    result = run("verify", npz, "--machine", machine, "--program", nc, "--report", tmp_path / "r.json")
+    assert result.exit_code == 1, result.output
+    doc = json.loads((tmp_path / "r.json").read_text())
+    hits = [v for v in doc["violations"] if v["quantity"] == "collision"]
+    assert [v["line"] for v in hits] == [3] and hits[0]["text"] == "G0 X0 Y0 Z-2"
+    assert hits[0]["value"] == pytest.approx(0.002, rel=1e-2)  # 2 mm travelled inside (to a sample)
+    assert doc["stock"].startswith("box") and "collision" in result.output
+    # the same box as an STL given on the command line
+    import trimesh
+
+    stl = tmp_path / "stock.stl"
+    trimesh.creation.box(bounds=[[-10, -10, -10], [30, 10, 0]]).export(stl)
+    result = run("verify", npz, "--machine", "mill3", "--program", nc, "--stock", stl, "--report", tmp_path / "s.json")
+    assert [v["line"] for v in json.loads((tmp_path / "s.json").read_text())["violations"]
+            if v["quantity"] == "collision"] == [3]
+    assert run("verify", npz, "--machine", "mill3", "--stock", stl).exit_code == 2  # --stock needs --program
