@@ -1,7 +1,7 @@
 """The stages wired together: program text → toolpath → via points → joint path → trajectory → report."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -10,10 +10,10 @@ import gcode
 from ik.jointpath import JointPath
 from planner.blend import blend_corners
 from planner.densify import chord_deviation, refine_steps
-from planner.plan import Plan, PlanOptions, plan
+from planner.plan import Plan, PlanOptions, Slowdown, plan, slowdowns
 from planner.topp import topp_bound
 from planner.trajectory import Trajectory
-from planner.verify import Report, verify
+from planner.verify import Report, check_program, verify
 
 #: Chord tolerance for arcs (m) and longest via step on machines whose joints
 #: are not the tool's coordinates (joint-space interpolation leaves the line between via points).
@@ -41,6 +41,7 @@ class Compiled:
     plan: Plan
     report: Report
     topp_bound: float | None  # s: the vel/acc time-optimal cycle along the same path
+    slowdowns: list[Slowdown]  # lines where a joint limit holds the speed below the feed
 
 
 def machine_torque(machine):
@@ -70,14 +71,22 @@ def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step)
     return via, jp, planned
 
 
-def compile_program(path, machine, options: CompileOptions = CompileOptions(), text: str | None = None) -> Compiled:
-    """Run every stage on the program at ``path`` for ``machine``; errors carry file and line."""
+def compile_program(path, machine, options: CompileOptions = CompileOptions(), text: str | None = None,
+                    stock=None) -> Compiled:
+    """Run every stage on the program at ``path`` for ``machine``; errors carry file and line.
+
+    The report holds the limit check of the trajectory, the program's checks
+    (feed and path deviation, rapids through ``stock``) and the TOPP bound.
+    """
     source = Path(path).read_text(errors="replace") if text is None else text
     program = gcode.parse(source, str(path), gcode.ParseOptions(dialect=options.dialect))
     max_step = None if machine.kinematics == "cartesian" else options.max_step
     toolpath = blend_corners(program.toolpath, machine.default_tolerance)
     via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step)
     report = verify(planned.trajectory, machine.limits, machine_torque(machine))
+    report = check_program(report, planned.trajectory, machine, program.toolpath, stock)
     bound = topp_bound(jp, machine.limits) if options.topp_bound else None
-    return Compiled(program, via, jp, planned.trajectory, planned, report, bound)
+    report = replace(report, topp_bound=bound)
+    found = slowdowns(planned, jp.joint_names)
+    return Compiled(program, via, jp, planned.trajectory, planned, report, bound, found)
 

@@ -157,3 +157,18 @@ def _worst_lines(path, source_lines) -> list[str]:
         out += [f"  line {L.line[i]:>6}  {L.time_below_feed[i]:8.3f} of {L.time[i]:8.3f}  F {1e3 * L.feed[i]:7.2f}"
                 f"  mean {1e3 * L.speed_mean[i]:7.2f}  {source_line(source_lines, int(L.line[i]))}" for i in slow]
     return out
+
+
+def render_slowdowns(found, source_lines=None, limit: int = 10) -> str:
+    """Lines where a joint limit holds the tool below the programmed feed, and why."""
+    if not found:
+        return ""
+    out = [f"\nfeed lowered by joint limits on {len(found)} line(s) (lowest speed, over how much of the line):"]
+    for s in sorted(found, key=lambda s: -s.capped / max(s.length, 1e-12))[:limit]:
+        text = source_line(source_lines, s.line)
+        out.append(f"  line {s.line}: F {1e3 * s.programmed:.1f} → {1e3 * s.speed:.1f} mm/s over "
+                   f"{1e3 * s.capped:.2f} of {1e3 * s.length:.2f} mm, {s.reason}"
+                   + (f" ({s.joint})" if s.joint else "") + (f"  {text}" if text else ""))
+    if len(found) > limit:
+        out.append(f"  … and {len(found) - limit} more (see --report FILE.json)")
+    return "\n".join(out) + "\n"

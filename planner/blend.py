@@ -6,7 +6,8 @@ lines at distance d = R·tan(θ/2) from the corner passes the corner at
 blend takes at most half of either line (the other half belongs to the line's
 other corner), as LinuxCNC's planner does.  The path stays tangent-continuous,
 so the look-ahead keeps speed through the corner, limited by the arc's
-curvature; a tolerance of 0 (G61) keeps the exact stop.
+curvature; a tolerance of 0 (G61) and corners sharper than MAX_TURN keep the
+exact stop.
 """
 from __future__ import annotations
 
@@ -14,8 +15,12 @@ import numpy as np
 
 from gcode.toolpath import ARC, LINEAR, Toolpath
 
-#: Corners turning more than this (rad) are reversals: they stop exactly.
-MAX_TURN = np.deg2rad(175.0)
+#: Corners turning more than this (rad) stop exactly: the blend radius
+#: R = P·cos(θ/2)/(1 − cos(θ/2)) shrinks fast with the turn θ (6.5·P at 60°,
+#: 2.4·P at 90°), and under jerk limits crossing such a small radius takes longer
+#: than stopping and starting again (measured on the samples: cycle time / TOPP
+#: bound 1.25–1.65 with blends up to 175°, 1.05–1.23 with blends up to 60°).
+MAX_TURN = np.deg2rad(60.0)
 #: Corners turning less than this are already smooth.
 MIN_TURN = np.deg2rad(0.5)
 

@@ -47,7 +47,8 @@ class PlanOptions:
 class Plan:
     """The trajectory, when each via point is reached, and the bounds that shaped it per unit.
 
-    unit_rows: the toolpath row of each unit (a row may hold several units where
+    unit_rows, unit_lines, unit_length: the toolpath row, G-code line and path length of
+    each unit (a row may hold several units where
     its speed caps vary); bounds: per unit V, A, J with the
     reason and joint setting V (planner.lookahead); lowered: units slowed by repair.
     """
@@ -55,6 +56,8 @@ class Plan:
     trajectory: Trajectory
     via_times: np.ndarray
     unit_rows: np.ndarray
+    unit_lines: np.ndarray
+    unit_length: np.ndarray
     bounds: UnitBounds
     junction_speed: np.ndarray
     repaired: np.ndarray
@@ -76,10 +79,14 @@ def path_positions(jp: JointPath) -> np.ndarray:
 
 
 def _interval_magnitudes(sp: PathSpline) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Largest |q'|, |q''|, |q'''| of each joint over each interval (ends and middle)."""
+    """Largest |q'|, |q''| of each joint over each interval (ends and middle), and the mean
+    third derivative (the change of q'' over the interval: the quintic's own wiggles
+    about it are left to the dense check and repair)."""
     h = np.diff(sp.s)
     probes = [sp.evaluate(sp.s[:-1] + f * h, np.arange(h.size)) for f in (0.0, 0.5, 1.0)]
-    return tuple(np.max([np.abs(p[k]) for p in probes], axis=0) for k in (1, 2, 3))
+    slope, curv = (np.max([np.abs(p[k]) for p in probes], axis=0) for k in (1, 2))
+    curv3 = np.abs(sp.c_in - sp.c_out) / np.where(h > 0, h, np.inf)[:, None]
+    return slope, curv, curv3
 
 
 def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions()) -> Plan:
@@ -107,7 +114,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     if profile == "toppra":
         from planner.topp import toppra_plan
         traj, times = toppra_plan(jp, limits)
-        return Plan(traj, times, row[edges[1:] - 1], bounds, np.zeros(n_units + 1), repaired)
+        return Plan(traj, times, row[edges[1:] - 1], via.line[edges[1:]], L, bounds, np.zeros(n_units + 1), repaired)
     for _ in range(REPAIR_ROUNDS + 1):
         V, A, J = bounds.V * scale[0], bounds.A * scale[1], bounds.J * scale[2]
         limit = np.minimum(via.speed[edges], np.concatenate([[0.0], np.minimum(V[:-1], V[1:]), [0.0]]))
@@ -125,7 +132,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
         units, factors = over
         scale[:, units] *= factors
         repaired[units] = True
-    return Plan(traj, times, row[edges[1:] - 1], bounds, v, repaired)
+    return Plan(traj, times, row[edges[1:] - 1], via.line[edges[1:]], L, bounds, v, repaired)
 
 
 def _compose(jp: JointPath, sp: PathSpline, s: np.ndarray, law: Trajectory, method: str):
@@ -215,4 +222,38 @@ def _still(jp: JointPath) -> Plan:
     total = float(np.sum(jp.via.dwell))
     traj = Trajectory(np.array([0.0, total]), c, jp.joint_names, jp.via.line[:1])
     empty = UnitBounds(*(np.zeros(0) for _ in range(4)), np.zeros(0, int), np.zeros(0, int))
-    return Plan(traj, np.zeros(len(jp)), np.zeros(0, int), empty, np.zeros(1), np.zeros(0, bool))
+    return Plan(traj, np.zeros(len(jp)), np.zeros(0, int), np.zeros(0, int), np.zeros(0), empty, np.zeros(1), np.zeros(0, bool))
+
+
+@dataclass(frozen=True)
+class Slowdown:
+    """A G-code line whose programmed feed the machine cannot keep everywhere, and why."""
+
+    line: int
+    programmed: float  # m/s
+    speed: float  # the lowest path speed the limits allow on the line, m/s
+    capped: float  # path length (m) on which the limits allow less than the feed
+    length: float  # path length of the line (m)
+    reason: str  # what sets the lowest speed
+    joint: str
+
+    def to_dict(self) -> dict:
+        return {"line": self.line, "programmed": self.programmed, "speed": self.speed, "capped_length": self.capped,
+                "length": self.length, "reason": self.reason, "joint": self.joint}
+
+
+def slowdowns(p: Plan, joint_names: tuple[str, ...]) -> list[Slowdown]:
+    """Feed moves where a joint limit caps the speed below the programmed feed, one per line."""
+    from planner.lookahead import PROGRAMMED, REASONS
+
+    b = p.bounds
+    capped = (b.reason != PROGRAMMED) & np.isfinite(b.programmed) & (b.V < b.programmed * 0.999)
+    out = []
+    for line in np.unique(p.unit_lines[capped]):
+        on = p.unit_lines == line
+        hit = np.flatnonzero(on & capped)
+        u = hit[np.argmin(b.V[hit])]
+        out.append(Slowdown(int(line), float(b.programmed[u]), float(b.V[u]), float(p.unit_length[hit].sum()),
+                            float(p.unit_length[on].sum()), REASONS[b.reason[u]],
+                            joint_names[b.joint[u]] if b.joint[u] >= 0 else ""))
+    return out

@@ -28,9 +28,14 @@ from nctraj.errors import input_errors
 @click.option("--stock", "stock_path", type=click.Path(dir_okay=False),
               help="Stock mesh (.stl, millimetres, G-code frame): every G0 through it is a violation. "
                    "Without it, a [stock] box in the machine file is used.")
+@click.option("--method", type=click.Choice(["double-s", "ruckig", "lfpb", "cubic", "quintic", "toppra"]),
+              default="double-s", show_default=True,
+              help="Timing law along the path: double S (Biagiotti & Melchiorri), ruckig (time-optimal "
+                   "jerk-limited), lfpb (trapezoid, no jerk bound), cubic / quintic joint interpolation "
+                   "between via points, toppra (vel/acc time-optimal, no jerk bound).")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 @input_errors("program")
-def command(program, machine, output, rate, report_path, chord_tol, dialect, html_path, stock_path, quiet):
+def command(program, machine, output, rate, report_path, chord_tol, dialect, html_path, stock_path, method, quiet):
     """Compile PROGRAM (G-code) into a joint trajectory and prove it within the machine's limits.
 
     \b
@@ -42,13 +47,10 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, htm
     Exit code 0 when the trajectory keeps every limit, 1 when the program has
     errors or a limit is violated (the report names the joint, time and G-code line).
     """
-    from dataclasses import replace
-
     from ik import load_machine
     from nctraj.commands.verify import load_stock, write_outputs
     from nctraj.pipeline import CompileOptions, compile_program
-    from planner.verify import check_program
-    from nctraj.report import render_text, report_json
+    from nctraj.report import render_slowdowns, render_text, report_json
     from nctraj.trajio import format_of, write_atomic, write_trajectory
 
     if output:
@@ -56,13 +58,13 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, htm
     m = load_machine(machine)
     stock = load_stock(m, stock_path)
     t0 = time.perf_counter()
-    result = compile_program(program, m, CompileOptions(chord_tol=chord_tol * 1e-3, dialect=dialect))
+    options = CompileOptions(chord_tol=chord_tol * 1e-3, dialect=dialect, method=method)
+    result = compile_program(program, m, options, stock=stock)
     elapsed = time.perf_counter() - t0
-    # the program's checks (feed, path deviation, rapids through stock) and the TOPP ratio
-    report = replace(check_program(result.report, result.trajectory, m, result.program.toolpath, stock),
-                     topp_bound=result.topp_bound)
-    extra = {"program": str(program), "machine": m.name, "segments": len(result.program.toolpath),
-             "via_points": len(result.via), "compile_seconds": elapsed}
+    report = result.report
+    extra = {"program": str(program), "machine": m.name, "method": method, "segments": len(result.program.toolpath),
+             "via_points": len(result.via), "compile_seconds": elapsed,
+             "slowdowns": [s.to_dict() for s in result.slowdowns]}
     if output:
         write_trajectory(output, result.trajectory, rate)
     if report_path:
@@ -76,4 +78,5 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, htm
         if output:
             header.append(("trajectory", str(output)))
         click.echo(render_text(report, result.program.source_lines, header), nl=False)
+        click.echo(render_slowdowns(result.slowdowns, result.program.source_lines), nl=False)
     sys.exit(0 if report.ok else 1)
