@@ -23,7 +23,8 @@ from planner.trajectory import Trajectory
 from sim.plant import Plant
 
 INTEGRATORS = ("midpoint", "euler", "rk4")
-DIVERGENCE_CHECK = 64  # periods between checks that the state is still finite
+DIVERGENCE_CHECK = 64  # periods between checks that the loop has not blown up
+DIVERGED_SPEED = 1e6  # rad/s or m/s: a joint this fast (or not finite) means the loop diverged
 
 
 @dataclass(frozen=True)
@@ -35,8 +36,9 @@ class SimResult:
     (N, n) torque applied after saturation.  line: (N,) G-code line of the
     reference piece.  estimates: (N, p) the adaptive controller's parameter
     estimates after each period (None for other laws), estimate_names their
-    names and estimate_truth the plant's true values.  diverged_at: time at
-    which the state stopped being finite (the run ends there), None if it did not.
+    names and estimate_truth the plant's true values.  diverged_at: when the
+    loop blew up (a joint faster than DIVERGED_SPEED or not finite), the last
+    time before that, where the run is cut; None if it did not.
     """
 
     t: np.ndarray
@@ -191,8 +193,11 @@ def simulate(plant: Plant, controller, trajectory: Trajectory, rate: float, *,
             if clip:
                 tau = np.minimum(np.maximum(tau, lo), hi)
             q, qd = step(q, qd, tau)
-            if k % DIVERGENCE_CHECK == 0 and not np.all(np.isfinite(qd)):
-                diverged_at, steps = tk, k + 1
+            if k % DIVERGENCE_CHECK == 0 and not np.abs(qd).max() < DIVERGED_SPEED:   # also catches nan
+                fine = np.abs(out_qd[:k + 1]).max(axis=1) < DIVERGED_SPEED
+                fine &= np.all(np.isfinite(out_q[:k + 1]) & np.isfinite(out_tau[:k + 1]), axis=1)
+                steps = max(1, int(np.argmin(fine)) if not fine.all() else k + 1)
+                diverged_at = float(t[steps - 1])
                 break
 
     t, q_ref, qd_ref, qdd_ref = t[:steps], q_ref[:steps], qd_ref[:steps], qdd_ref[:steps]

@@ -184,7 +184,12 @@ def test_reference_holds_the_end_and_a_diverging_loop_stops():
 
     class NegativeDamping(Zero):
         def torque(self, t, q, qd, ref):
-            return 500.0 * (qd + 1.0)          # θ̇ grows like e^(1000 t) until it overflows
+            return 500.0 * (qd + 1.0)          # θ̇ + 1 = 3 e^(1000 t): past 1e6 rad/s at 13 ms
 
     r = simulate(plant, NegativeDamping(), traj, 1000.0, duration=2.0, integrator="rk4")
-    assert r.diverged_at is not None and 0.5 < r.diverged_at < 1.5 and r.t[-1] == r.diverged_at
+    assert r.diverged_at is not None and 0.01 < r.diverged_at < 0.1 and r.t[-1] == r.diverged_at
+    assert np.all(np.isfinite(r.q)) and np.all(np.isfinite(r.qd)) and np.all(np.isfinite(r.tau_cmd))
+    from sim.report import summary, to_json, tool_errors
+
+    doc = summary(r, plant, "negative damping", ("spin",), tool_errors(r, plant))
+    assert doc["diverged_at"] == r.diverged_at and to_json(doc)   # valid JSON, no NaN
