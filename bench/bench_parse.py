@@ -11,8 +11,8 @@ from that.  Prints lines/s and the ratios.
 
     .venv/bin/python bench/bench_parse.py [--lines 200000] [--big 10000000]
 
-``--big N`` also parses an N-line surfacing file from disk in a child process and
-prints its peak resident memory.
+``--big N`` also streams an N-line surfacing file from disk through
+gcode.parse_chunks in a child process and prints its peak resident memory.
 """
 from __future__ import annotations
 
@@ -102,13 +102,14 @@ def big(n: int) -> None:
             body = surfacing(min(chunk, n - start) + 4)
             fh.write(body if start == 0 else body.split("\n", 4)[4])
         path = fh.name
-    code = ("import gcode, resource, time, sys; t=time.perf_counter(); "
-            f"p=gcode.parse_file({path!r}); dt=time.perf_counter()-t; "
-            "print(len(p.toolpath), dt, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    code = ("import gcode, resource, time; t=time.perf_counter(); "
+            f"n=sum(len(p.toolpath) for p in gcode.parse_chunks({path!r})); "
+            "dt=time.perf_counter()-t; "
+            "print(n, dt, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     try:
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
         segs, dt, rss_kb = out.split()
-        print(f"big surfacing file ({n} lines): {int(segs)} segments in {float(dt):.1f} s "
+        print(f"big surfacing file ({n} lines, parse_chunks): {int(segs)} segments in {float(dt):.1f} s "
               f"({n / float(dt):,.0f} lines/s), peak RSS {int(rss_kb) / 1024:.0f} MiB")
     finally:
         os.unlink(path)

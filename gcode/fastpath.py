@@ -253,7 +253,7 @@ class FastPath:
         return {"kind": kind.astype(np.int8), "start": start, "end": end, "center": center,
                 "axis": axis, "angle": angle, "rotary_start": rot0, "rotary_end": rot1,
                 "feed": feed, "duration": duration, "tolerance": np.full(m, s.tolerance),
-                "line": (a + rows + 1).astype(np.int32)}
+                "line": (a + rows + 1 + it.base).astype(np.int32)}
 
 
 def _ffill(v: np.ndarray, initial: float) -> np.ndarray:

@@ -49,6 +49,8 @@ class Interpreter(ControlRunner, NonModal, Motion):
         self.uses_rotary = False
         self.blocks: dict[int, Block] = {}
         self.ended = False
+        self.opened = False           # inside a % ... % program
+        self.base = 0                 # lines before the current chunk (streaming)
         self.executed = 0
         self.top_repeats: dict[int, int] = {}
         self._mirror_offsets()
@@ -68,10 +70,15 @@ class Interpreter(ControlRunner, NonModal, Motion):
         return b
 
     def error(self, message: str, line: int, col: int = 1) -> GCodeError:
-        return GCodeError(message, line, col, self.filename)
+        """Located error; ``line`` counts from the start of the current chunk of lines."""
+        return GCodeError(message, line + self.base, col, self.filename)
 
-    def run(self, fast=None) -> None:
-        """Execute the program; ``fast`` (optional) runs runs of plain lines vectorised."""
+    def run(self, fast=None, streaming: bool = False) -> None:
+        """Execute ``self.lines``; ``fast`` (optional) runs runs of plain lines vectorised.
+
+        ``streaming``: the lines are one chunk of a longer file (line numbers continue
+        from ``self.base``); O-word control flow cannot jump between chunks, so it is refused.
+        """
         lines = self.lines
         owords = {}
         if self.d.programming:
@@ -79,12 +86,14 @@ class Interpreter(ControlRunner, NonModal, Motion):
                 b = self.block(i)
                 if b.oword is not None:
                     owords[i] = b.oword
+                    if streaming:
+                        raise self.error("O-word control flow needs the whole program in memory: "
+                                         "use parse_file, not parse_chunks", i + 1, b.oword.col)
         try:
             flow = ControlFlow(owords) if owords else None
         except LineError as e:
             raise self.error(e.message, e.index + 1, e.col) from None
         frames: list[Frame] = []
-        opened = False
         pc, n = 0, len(lines)
         max_blocks = self.opt.max_blocks
         while pc < n and not self.ended:
@@ -98,9 +107,10 @@ class Interpreter(ControlRunner, NonModal, Motion):
             if self.executed > max_blocks:
                 raise self.error(f"more than {max_blocks} blocks executed (endless loop?)", pc + 1)
             if b.percent:
-                if opened:
+                if self.opened:
+                    self.ended = True
                     break
-                opened = True
+                self.opened = True
                 pc += 1
                 continue
             if b.delete and self.opt.block_delete:
@@ -110,7 +120,7 @@ class Interpreter(ControlRunner, NonModal, Motion):
                 if b.oword is not None:
                     pc = self._control(flow, frames, pc, b.oword)
                     continue
-                self.execute(b, pc + 1)
+                self.execute(b, pc + 1 + self.base)
             except LineError as e:
                 raise self.error(e.message, pc + 1, e.col) from None
             except (ArithmeticError, ValueError, RecursionError) as e:

@@ -1,12 +1,15 @@
 """Entry points: :func:`parse` text or :func:`parse_file` into a :class:`Program`."""
 from __future__ import annotations
 
+import itertools
 import os
 from dataclasses import dataclass, field
+from typing import Iterator
 
 from .dialects import DIALECTS
 from .errors import GCodeError
 from .interpreter import Event, Interpreter
+from .segments import SegmentBuffer
 from .toolpath import Toolpath
 
 
@@ -44,34 +47,76 @@ class Program:
     source_lines: list[str]
     events: list[Event]
     uses_rotary: bool
+    first_line: int = 1       # line number of source_lines[0] (> 1 for a chunk of parse_chunks)
 
     def quote(self, line: int) -> str:
         """``line 12: G1 X10`` for reports (1-based line)."""
-        text = self.source_lines[line - 1].strip() if 1 <= line <= len(self.source_lines) else ""
+        k = line - self.first_line
+        text = self.source_lines[k].strip() if 0 <= k < len(self.source_lines) else ""
         return f"line {line}: {text}"
 
 
 def parse(text: str, filename: str = "<string>", options: ParseOptions | None = None) -> Program:
     """Interpret a whole program.  Raises only :class:`GCodeError` on bad input."""
     opt = options or ParseOptions()
-    if opt.dialect not in DIALECTS:
-        raise GCodeError(f"unknown dialect '{opt.dialect}' (choose {', '.join(DIALECTS)})", 0, 1, filename)
+    _check(opt, filename)
     if not isinstance(text, str):
         raise GCodeError("program text must be a string", 0, 1, filename)
     lines = text.splitlines()
     interp = Interpreter(lines, filename, opt, DIALECTS[opt.dialect])
+    _run(interp, text, len(lines), opt, streaming=False)
+    return Program(toolpath=interp.buf.toolpath(), filename=filename, source_lines=lines,
+                   events=interp.events, uses_rotary=interp.uses_rotary)
+
+
+def _check(opt: ParseOptions, filename: str) -> None:
+    if opt.dialect not in DIALECTS:
+        raise GCodeError(f"unknown dialect '{opt.dialect}' (choose {', '.join(DIALECTS)})", 0, 1, filename)
+
+
+def _run(interp: Interpreter, text: str, n: int, opt: ParseOptions, streaming: bool) -> None:
     fast = None
     if opt.fast:
         from .fastpath import FastPath
-        fast = FastPath(text, len(lines), interp)
+        fast = FastPath(text, n, interp)
     try:
-        interp.run(fast)
-    except GCodeError:
-        raise
+        interp.run(fast, streaming)
     except RecursionError:
-        raise GCodeError("expression nested too deeply", 0, 1, filename) from None
-    return Program(toolpath=interp.buf.toolpath(), filename=filename, source_lines=lines,
-                   events=interp.events, uses_rotary=interp.uses_rotary)
+        raise interp.error("expression nested too deeply", 0) from None
+
+
+def parse_chunks(path, options: ParseOptions | None = None,
+                 chunk_lines: int = 250_000) -> Iterator[Program]:
+    """Interpret a file ``chunk_lines`` lines at a time, in bounded memory.
+
+    Yields one :class:`Program` per chunk: its toolpath (rows keep the file's line
+    numbers), events, and its own source lines (``first_line`` says where they start).
+    The modal state, position and offsets carry over between chunks.  Programs with
+    O-word control flow need the whole text (jumps) and are refused: use parse_file.
+    """
+    opt = options or ParseOptions()
+    name = os.fspath(path)
+    _check(opt, name)
+    try:
+        fh = open(path, encoding="utf-8", errors="replace", newline=None)
+    except OSError as e:
+        raise GCodeError(f"cannot read the program: {e.strerror}", 0, 1, name) from None
+    with fh:
+        interp = Interpreter([], name, opt, DIALECTS[opt.dialect])
+        while not interp.ended:
+            chunk = list(itertools.islice(fh, chunk_lines))
+            if not chunk:
+                break
+            text = "".join(chunk)
+            lines = text.splitlines()
+            interp.lines, interp.blocks = lines, {}
+            interp.buf = SegmentBuffer()
+            interp.events = []
+            _run(interp, text, len(lines), opt, streaming=True)
+            yield Program(toolpath=interp.buf.toolpath(), filename=name, source_lines=lines,
+                          events=interp.events, uses_rotary=interp.uses_rotary,
+                          first_line=interp.base + 1)
+            interp.base += len(lines)
 
 
 def parse_file(path, options: ParseOptions | None = None) -> Program:
