@@ -81,8 +81,7 @@ def check_jumps(q: np.ndarray, predicted: np.ndarray, sigma_min: np.ndarray, nam
     bad = dq > bound
     if bad.any():
         i, j = (int(x) for x in np.argwhere(bad)[0])
-        lo, hi = max(i - 2, 0), min(i + 3, len(q))
         raise PointError(i + 1, f"joint {names[j]} jumps by {dq[i, j]:.4g} between consecutive via points "
                                 f"where the tool motion explains {abs(predicted[i, j]):.3g}: the path crosses a "
-                                f"singularity here (smallest singular value of the Jacobian nearby "
-                                f"{sigma_min[lo:hi].min():.3g}), and its IK branch would have to flip")
+                                f"singularity here (smallest singular value of the Jacobian at these points "
+                                f"{sigma_min[i:i + 2].min():.3g}), and its IK branch would have to flip")

@@ -21,3 +21,24 @@ def damped_pinv(J: np.ndarray, epsilon: float = EPSILON, lambda_max: float = LAM
     inv = S / (S * S + lam2[:, None])
     inv = np.where(S > 0, inv, 0.0)
     return (np.swapaxes(Vt, 1, 2) * inv[:, None, :]) @ np.swapaxes(U, 1, 2), sigma_min
+
+
+#: via points per batched SVD (bounds the memory of long programs)
+CHUNK = 32768
+
+
+def rates_and_steps(J: np.ndarray, V: np.ndarray, dx: np.ndarray):
+    """dq/ds (k, n) = J⁺V, sigma_min (k,), and the joint steps J⁺Δx (k-1, n) each task step dx
+    (k-1, m) explains (the larger of its two ends), chunk by chunk."""
+    k, _, n = J.shape
+    dq, sigma = np.empty((k, n)), np.empty(k)
+    a, b = np.empty((max(k - 1, 0), n)), np.empty((max(k - 1, 0), n))
+    for s in range(0, k, CHUNK):
+        e = min(s + CHUNK, k)
+        Jp, sigma[s:e] = damped_pinv(J[s:e])
+        dq[s:e] = np.einsum("knm,km->kn", Jp, V[s:e])
+        hi = min(e, k - 1)  # steps i in [s, hi) start here
+        a[s:hi] = np.einsum("knm,km->kn", Jp[:hi - s], dx[s:hi])
+        lo = max(s, 1)  # steps i - 1 for i in [lo, e) end here
+        b[lo - 1:e - 1] = np.einsum("knm,km->kn", Jp[lo - s:], dx[lo - 1:e - 1])
+    return dq, sigma, np.maximum(np.abs(a), np.abs(b))

@@ -10,14 +10,14 @@ from gcode.toolpath import ViaPoints
 from ik.consistency import check_jumps, check_limits
 from ik.describe import machine_dict
 from ik.errors import IKError, MachineError, PointError
-from ik.inverse_jacobian import damped_pinv
+from ik.inverse_jacobian import rates_and_steps
 from ik.jointpath import JointLimits, JointPath
 from ik.limits import joint_limits
 from ik.machine_file import TOOL_ROTATIONS, MachineSpec, read_machine_file
 from ik.registry import machine_path
 from ik.reach import check_axis, check_pose, check_rotary_words
 from ik.se3 import from_xyz_rpy, inverse, rot, transform
-from ik.task import first_order_steps, task_rows
+from ik.task import task_rows
 from ik.tool_rotation import free_rotation
 
 #: kinematics name in a machine file -> module in ik/kinematics
@@ -29,6 +29,8 @@ KINEMATICS = {
     "ur": "ur",
     "urdf": "urdf",
 }
+#: via points per block of a closed-form solve
+BLOCK = 65536
 
 
 def load_machine(name_or_path, *, work_origin=None, tool=None, config=None, tool_rotation=None) -> "Machine":
@@ -130,41 +132,60 @@ class Machine:
         return self._jacobians(np.atleast_2d(np.asarray(q, dtype=float)))[0]
 
     def _jacobians(self, q: np.ndarray) -> np.ndarray:
-        J = self.kin.jacobian(q)
-        T = self.kin.fk(q)
+        return self._at_tcp(*self.kin.fk_jacobian(q))
+
+    def _at_tcp(self, T: np.ndarray, J: np.ndarray) -> np.ndarray:
+        """Flange Jacobians J (base axes) at flange poses T moved to the TCP, G-code axes."""
         r = np.einsum("kij,j->ki", T[:, :3, :3], self.spec.flange_T_tool[:3, 3])  # flange -> TCP, base axes
         Jv = J[:, :3] - np.cross(r[:, :, None], J[:, 3:], axis=1)
         R = self.work_T_base[:3, :3]
         return np.concatenate([R @ Jv, R @ J[:, 3:]], axis=1)
 
     def solve(self, via: ViaPoints) -> JointPath:
-        """Joint positions, directions dθ/ds and sigma_min at every via point (IKError with the line)."""
+        """Joint positions, directions dθ/ds and sigma_min at every via point (IKError with the line).
+
+        Closed forms run in blocks of ``BLOCK`` via points (overlapping by one, each continuing
+        from the last), which bounds the memory of long programs; numerical IK runs in one.
+        """
         k, n = len(via), self.kin.n
+        q, dq_ds, sigma = np.zeros((k, n)), np.zeros((k, n)), np.zeros(k)
         try:
             check_rotary_words(via.rotary, self.kin.rotary_words)
             R, omega = self._tool_motion(via)
-            T_work = transform(R, via.position)
+            block = BLOCK if self.kin.branch_names else max(k, 1)
+            seed = self.home
+            for start in range(0, k, block):
+                a, e = max(start - 1, 0), min(start + block, k)
+                q[a:e], dq_ds[a:e], sigma[a:e] = self._solve_rows(via, R, omega, a, e, seed)
+                seed = q[e - 1]
+        except PointError as err:
+            raise IKError(int(via.line[err.index]), f"{self.name}: {err.message}") from None
+        if self.kin.never_singular:
+            sigma = np.full(k, np.inf)
+        return JointPath(joint_names=self.joint_names, q=q, dq_ds=dq_ds, sigma_min=sigma, via=via)
+
+    def _solve_rows(self, via, R, omega, a: int, e: int, seed):
+        """IK, checks and joint rates of via points a..e-1 (PointError indices are global)."""
+        try:
+            T_work = transform(R[a:e], via.position[a:e])
             T_flange = self.spec.base_T_work @ T_work @ self._tool_T_flange
-            q = self.kin.solve(T_flange, self.home, self.spec.config, via.rotary) if k else np.zeros((0, n))
-            T_reached = self.tool_pose(q) if k else T_work
+            q = self.kin.solve(T_flange, seed, self.spec.config, via.rotary[a:e])
+            T_f, J_f = self.kin.fk_jacobian(q)
+            T_reached = self.work_T_base @ T_f @ self.spec.flange_T_tool
             if self.follows_tool_axis_only:
                 check_axis(T_reached, T_work, self.spec.max_tool_rotation_rate)
                 T_work = T_reached  # the rotation about the axis is what the IK chose
             else:
                 check_pose(T_reached, T_work, with_orientation=max(self.kin.task_rows) >= 3)
             check_limits(q, self.limits, self.joint_names, self.kin.revolute)
-            J6 = self._jacobians(q) if k else np.zeros((0, 6, n))
-            J, V, dx = task_rows(J6, np.concatenate([via.tangent, omega], axis=1), T_work,
-                                 self.kin.task_rows, self.follows_tool_axis_only)
-            Jp, sigma = damped_pinv(J)
-            dq_ds = np.einsum("knm,km->kn", Jp, V)
-            if not self.kin.never_singular and k > 1:  # a unique, everywhere-regular IK cannot flip
-                check_jumps(q, first_order_steps(Jp, dx), sigma, self.joint_names)
-        except PointError as e:
-            raise IKError(int(via.line[e.index]), f"{self.name}: {e.message}") from None
-        if self.kin.never_singular:
-            sigma = np.full(k, np.inf)
-        return JointPath(joint_names=self.joint_names, q=q, dq_ds=dq_ds, sigma_min=sigma, via=via)
+            V = np.concatenate([via.tangent[a:e], omega[a:e]], axis=1)
+            J, V, dx = task_rows(self._at_tcp(T_f, J_f), V, T_work, self.kin.task_rows, self.follows_tool_axis_only)
+            dq_ds, sigma, steps = rates_and_steps(J, V, dx)
+            if not self.kin.never_singular:  # a unique, everywhere-regular IK cannot flip
+                check_jumps(q, steps, sigma, self.joint_names)
+        except PointError as err:
+            raise PointError(err.index + a, err.message) from None
+        return q, dq_ds, sigma
 
     def targets(self, via: ViaPoints) -> np.ndarray:
         """(k, 4, 4) TCP poses in the G-code frame the via points ask for."""

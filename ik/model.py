@@ -76,9 +76,15 @@ class FrameKinematics:
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """(k, 6, n) Jacobian at the frame origin, base axes, linear rows first."""
-        out = np.empty((len(q), 6, len(self.order)))
+        return self.fk_jacobian(q)[1]
+
+    def fk_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Poses and Jacobians in one pass (computeFrameJacobian updates the frame placements too)."""
+        T = np.empty((len(q), 4, 4))
+        J = np.empty((len(q), 6, len(self.order)))
         for i, qi in enumerate(np.asarray(q, dtype=float)):
-            J = self.pin.computeFrameJacobian(self.model, self.data, self._q(qi), self.frame_id,
-                                              self.pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            out[i] = J[:, self.order]
-        return out
+            Ji = self.pin.computeFrameJacobian(self.model, self.data, self._q(qi), self.frame_id,
+                                               self.pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            J[i] = Ji[:, self.order]
+            T[i] = self.data.oMf[self.frame_id].homogeneous
+        return T, J

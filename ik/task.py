@@ -22,10 +22,3 @@ def task_rows(J6: np.ndarray, V6: np.ndarray, T_work: np.ndarray, rows, axis_onl
     V = np.concatenate([V6[:, :3], np.einsum("kij,kj->ki", XY, V6[:, 3:])], axis=1)
     dx = np.concatenate([dx6[:, :3], np.einsum("kij,kj->ki", XY[:-1], dx6[:, 3:])], axis=1)
     return J, V, dx
-
-
-def first_order_steps(Jp: np.ndarray, dx: np.ndarray) -> np.ndarray:
-    """Joint steps J⁺Δx (k-1, n) explained by each task step, the larger of its two ends."""
-    a = np.einsum("knm,km->kn", Jp[:-1], dx)
-    b = np.einsum("knm,km->kn", Jp[1:], dx)
-    return np.maximum(np.abs(a), np.abs(b))

@@ -47,6 +47,10 @@ class Kinematics:
         """(k, 6, n) geometric Jacobian at the tool_frame origin, base axes, linear rows first."""
         raise NotImplementedError
 
+    def fk_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Both at once (modules override it when they share the work)."""
+        return self.fk(q), self.jacobian(q)
+
     def solve(self, T: np.ndarray, seed: np.ndarray, config: str | None, rotary=None) -> np.ndarray:
         """Joint positions (k, n) placing the tool_frame at T (k, 4, 4), continuing from ``seed``.
 

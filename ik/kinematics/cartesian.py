@@ -24,7 +24,7 @@ class Kinematics(ClosedForm):
         J[:, [0, 1, 2], [0, 1, 2]] = 1.0
         return J
 
-    def branch(self, T, b):
+    def branch(self, T, b, seed=None):
         return T[:, :3, 3].copy()
 
     def branch_of(self, q):

@@ -9,9 +9,10 @@ from ik.kinematics.base import Kinematics
 
 
 class ClosedForm(Kinematics):
-    """A Kinematics whose IK is ``branch(T, b)``: (k, n) solutions on branch b, nan where it has none."""
+    """A Kinematics whose IK is ``branch(T, b, seed)``: (k, n) solutions on branch b, nan where it has
+    none; ``seed`` (the configuration before the first pose) settles what a singular pose leaves open."""
 
-    def branch(self, T: np.ndarray, b: int) -> np.ndarray:
+    def branch(self, T: np.ndarray, b: int, seed: np.ndarray | None = None) -> np.ndarray:
         raise NotImplementedError
 
     def branches(self, T: np.ndarray) -> np.ndarray:
@@ -33,7 +34,7 @@ class ClosedForm(Kinematics):
 
     def solve(self, T, seed, config, rotary=None):
         b = self.branch_index(seed, config)
-        q = self.branch(T, b)
+        q = self.branch(T, b, seed)
         missing = np.isnan(q).any(axis=1)
         if missing.any():
             i = int(np.argmax(missing))

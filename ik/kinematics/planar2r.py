@@ -39,7 +39,7 @@ class Kinematics(ClosedForm):
         J[:, 5, :2] = 1.0
         return J
 
-    def branch(self, T, b):
+    def branch(self, T, b, seed=None):
         q1, q2 = two_link_ik(T[:, 0, 3], T[:, 1, 3], self.l1, self.l2, -1.0 if b == 0 else 1.0)
         return np.stack([q1, q2, T[:, 2, 3]], axis=1)
 

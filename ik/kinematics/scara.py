@@ -44,7 +44,7 @@ class Kinematics(ClosedForm):
         J[:, 5, [0, 1, 3]] = 1.0
         return J
 
-    def branch(self, T, b):
+    def branch(self, T, b, seed=None):
         q1, q2 = two_link_ik(T[:, 0, 3], T[:, 1, 3], self.l1, self.l2, -1.0 if b == 0 else 1.0)
         yaw = np.arctan2(T[:, 1, 0], T[:, 0, 0])
         q4 = (yaw - q1 - q2 + np.pi) % (2 * np.pi) - np.pi

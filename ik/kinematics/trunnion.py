@@ -64,7 +64,7 @@ class Kinematics(ClosedForm):
             J[:, 3:, col] = np.einsum("kij,kj->ki", Rt, -axis)
         return J
 
-    def branch(self, T, b):
+    def branch(self, T, b, seed=None):
         Rm = np.swapaxes(T[:, :3, :3], 1, 2)  # = Rx(A) Rz(C)
         A = np.arctan2(-Rm[:, 1, 2], Rm[:, 2, 2])
         C = np.arctan2(-Rm[:, 0, 1], Rm[:, 0, 0])

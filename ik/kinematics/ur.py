@@ -47,11 +47,15 @@ class Kinematics(ClosedForm):
         return self.base_T_dh @ dh_frames(q, self.d, self.a, self.alpha)[:, -1]
 
     def jacobian(self, q):
-        J = revolute_jacobian(dh_frames(q, self.d, self.a, self.alpha))
-        R = self.base_T_dh[:3, :3]
-        return np.concatenate([R @ J[:, :3], R @ J[:, 3:]], axis=1)
+        return self.fk_jacobian(q)[1]
 
-    def branch(self, T: np.ndarray, b: int) -> np.ndarray:
+    def fk_jacobian(self, q):
+        F = dh_frames(q, self.d, self.a, self.alpha)
+        J = revolute_jacobian(F)
+        R = self.base_T_dh[:3, :3]
+        return self.base_T_dh @ F[:, -1], np.concatenate([R @ J[:, :3], R @ J[:, 3:]], axis=1)
+
+    def branch(self, T: np.ndarray, b: int, seed: np.ndarray | None = None) -> np.ndarray:
         """(k, 6) solutions on branch b, nan where the pose has none on it (elementwise, no batched matmuls)."""
         shoulder, wrist, elbow = (b >> 2) & 1, (b >> 1) & 1, b & 1
         if not np.array_equal(self.dh_T_base, np.eye(4)):
@@ -72,9 +76,10 @@ class Kinematics(ClosedForm):
                 R[:, 2, j] if i == 1 else s1 * R[:, 0, j] - c1 * R[:, 1, j])
             regular = np.abs(s5) > _SINGULAR
             s5r = np.where(regular, s5, 1.0)
-            q6 = _fill_forward(np.where(regular, np.arctan2(-r16(2, 1) / s5r, r16(2, 0) / s5r), np.nan))
+            q6 = _fill_forward(np.where(regular, np.arctan2(-r16(2, 1) / s5r, r16(2, 0) / s5r), np.nan),
+                               0.0 if seed is None else float(seed[5]))
             # on the wrist singularity (z6 parallel to z4) only q4 + q6 or q4 - q6 is fixed:
-            # keep the previous point's q6 and take phi from R16 = Rz(phi -+ q6) Ry(-q5)
+            # keep the previous point's q6 (the seed's for the first) and take phi from R16 = Rz(phi -+ q6) Ry(-q5)
             c5s = np.sign(np.cos(q5))
             r02, r12 = r16(0, 2), r16(1, 2)
             phi = np.where(regular, np.arctan2(-r12 / s5r, -r02 / s5r),
@@ -98,10 +103,10 @@ class Kinematics(ClosedForm):
         return 4 * shoulder + 2 * wrist + elbow
 
 
-def _fill_forward(x: np.ndarray) -> np.ndarray:
-    """nan entries replaced by the last finite one before them (0 before the first)."""
+def _fill_forward(x: np.ndarray, first: float) -> np.ndarray:
+    """nan entries replaced by the last finite one before them (``first`` before the first one)."""
     ok = ~np.isnan(x)
     if ok.all():
         return x
     idx = np.maximum.accumulate(np.where(ok, np.arange(len(x)), -1))
-    return np.where(idx >= 0, x[np.maximum(idx, 0)], 0.0)
+    return np.where(idx >= 0, x[np.maximum(idx, 0)], first)

@@ -48,6 +48,9 @@ class Kinematics(BaseKinematics):
     def jacobian(self, q):
         return self.frame.jacobian(np.atleast_2d(q))
 
+    def fk_jacobian(self, q):
+        return self.frame.fk_jacobian(np.atleast_2d(q))
+
     def solve(self, T, seed, config, rotary=None):
         if self.axis_only:
             return dls_path(self.tcp, T @ self.spec.flange_T_tool, seed, redundant=self.n > 6, rows=AXIS_ROWS)
