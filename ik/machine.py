@@ -75,20 +75,11 @@ class Machine:
         if spec.kinematics not in KINEMATICS:
             raise MachineError(spec.file, f"kinematics {spec.kinematics!r} is unknown; known: {', '.join(sorted(KINEMATICS))}")
         self.spec = spec
-        self._model = self._tcp_id = None
-        frame = None
-        urdf_joints = None
+        self._model = self._tcp_id = frame = urdf_joints = None
         if spec.urdf is not None:
-            from ik.model import FrameKinematics, add_tcp_frame, load_urdf, urdf_joint_limits
+            from ik.model import machine_model
 
-            self._model = load_urdf(spec.urdf)
-            urdf_joints = urdf_joint_limits(self._model)
-            names = [str(j["name"]) for j in spec.joints]
-            if names != list(urdf_joints):
-                raise MachineError(spec.file, f"[[joint]] tables must name the URDF's moving joints in its order "
-                                              f"{list(urdf_joints)}, got {names}")
-            self._tcp_id = add_tcp_frame(self._model, spec.file, spec.tool_frame, spec.flange_T_tool)
-            frame = FrameKinematics(self._model, self._model.getFrameId(spec.tool_frame), np.arange(self._model.nq))
+            self._model, self._tcp_id, frame, urdf_joints = machine_model(spec)
         self.limits: JointLimits = joint_limits(spec, urdf_joints)
         module = importlib.import_module(f"ik.kinematics.{KINEMATICS[spec.kinematics]}")
         self.kin = module.Kinematics(spec, self.limits, frame)

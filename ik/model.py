@@ -8,6 +8,20 @@ import numpy as np
 from ik.errors import MachineError
 
 
+def machine_model(spec):
+    """The URDF of a machine file: (pinocchio model with the 'tcp' frame, tcp frame id,
+    FrameKinematics of the tool_frame, the URDF's joint limits by name)."""
+    model = load_urdf(spec.urdf)
+    urdf_joints = urdf_joint_limits(model)
+    names = [str(j["name"]) for j in spec.joints]
+    if names != list(urdf_joints):
+        raise MachineError(spec.file, f"[[joint]] tables must name the URDF's moving joints in its order "
+                                      f"{list(urdf_joints)}, got {names}")
+    tcp_id = add_tcp_frame(model, spec.file, spec.tool_frame, spec.flange_T_tool)
+    frame = FrameKinematics(model, model.getFrameId(spec.tool_frame), np.arange(model.nq))
+    return model, tcp_id, frame, urdf_joints
+
+
 def load_urdf(path: Path):
     """pinocchio.Model of a URDF file (fixed base); MachineError when pinocchio refuses it."""
     import pinocchio as pin
@@ -45,11 +59,6 @@ def urdf_joint_limits(model) -> dict:
             torque=float(model.effortLimit[iv]) or None,
         )
     return out
-
-
-def joint_order(model, names) -> np.ndarray:
-    """Index into the model's q of each machine joint name (machine order -> model order)."""
-    return np.array([model.joints[model.getJointId(n)].idx_q for n in names])
 
 
 class FrameKinematics:
