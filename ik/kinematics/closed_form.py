@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ik.consistency import outside_limits, unwrap
+from ik.consistency import limit_message, outside_limits, unwrap
 from ik.errors import MachineError, PointError
 from ik.kinematics.base import Kinematics
 
@@ -39,11 +39,25 @@ class ClosedForm(Kinematics):
         if missing.any():
             i = int(np.argmax(missing))
             raise PointError(i, self._unreachable(self.branches(T[i:i + 1])[0], b, T[i]))
-        return unwrap(q, self.revolute, seed, self.limits)
+        q = unwrap(q, self.revolute, seed, self.limits)
+        out = outside_limits(q, self.limits)
+        if out.any():  # name a branch that would stay inside; the Machine reports plain limit violations
+            i = int(np.argmax(out))
+            others = self._other_branches(self.branches(T[i:i + 1])[0], b)
+            if others:
+                raise PointError(i, f"{limit_message(q[i], self.limits, self.joint_names, self.revolute)} on branch "
+                                    f"{self.branch_names[b]}; it needs a branch flip to {others[0]}")
+        return q
+
+    def _other_branches(self, cand_i: np.ndarray, b: int) -> list:
+        """Names of the branches other than b with a solution inside the limits (modulo 2 pi) at one pose."""
+        lo, hi = self.limits.position.T
+        centred = np.where(self.revolute, cand_i - 2 * np.pi * np.round((cand_i - 0.5 * (lo + hi)) / (2 * np.pi)), cand_i)
+        return [self.branch_names[j] for j in range(len(cand_i))
+                if j != b and not np.isnan(cand_i[j]).any() and not outside_limits(centred[j:j + 1], self.limits)[0]]
 
     def _unreachable(self, cand_i: np.ndarray, b: int, T_i: np.ndarray) -> str:
-        others = [self.branch_names[j] for j in range(len(cand_i))
-                  if j != b and not np.isnan(cand_i[j]).any() and not outside_limits(cand_i[j:j + 1], self.limits)[0]]
+        others = self._other_branches(cand_i, b)
         where = ", ".join(f"{x:.6g}" for x in T_i[:3, 3])
         if others:
             return (f"the pose at ({where}) m in the base frame has no solution on branch {self.branch_names[b]}; "

@@ -71,3 +71,20 @@ def test_unknown_config_names_the_branches():
     with pytest.raises(ik.MachineError) as e:
         ik.load_machine("planar2r", config="elbow-sideways")
     assert "elbow-up, elbow-down" in str(e.value)
+
+
+def test_planar2r_shoulder_limit_on_elbow_up_needs_a_flip_to_elbow_down():
+    """Sweeping round the base at r = 0.3 m: elbow-up's shoulder leads the tool direction by
+    atan2(l2 sin|q2|, l1 + l2 cos q2) and meets its 2.8 rad limit first; elbow-down's lags."""
+    m = ik.load_machine("planar2r")
+    ang = np.linspace(0.0, 2.7, 91)
+    base = np.c_[0.3 * np.cos(ang), 0.3 * np.sin(ang), np.zeros(91)]
+    work = base - m.base_T_work[:3, 3]
+    with pytest.raises(ik.IKError) as e:
+        m.solve(via_points(work, line=np.arange(1, 92)))
+    c2 = (0.3 ** 2 - 0.3 ** 2 - 0.25 ** 2) / (2 * 0.3 * 0.25)
+    lead = np.arctan2(0.25 * np.sqrt(1 - c2 * c2), 0.3 + 0.25 * c2)
+    assert e.value.line == 1 + int(np.argmax(ang + lead > 2.8))
+    assert "joint shoulder" in str(e.value) and "needs a branch flip to elbow-down" in str(e.value)
+    jp = ik.load_machine("planar2r", config="elbow-down").solve(via_points(work))  # that branch does it
+    assert np.abs(m.tool_position(jp.q) - work).max() < 1e-9
