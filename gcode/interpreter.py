@@ -356,7 +356,10 @@ class Interpreter(ControlRunner, NonModal, Motion):
         if PLANE in modes:
             s.plane = modes[PLANE][0]
         if UNITS in modes:
-            s.units = INCH if modes[UNITS][0] == 200 else MM
+            new = INCH if modes[UNITS][0] == 200 else MM
+            if "f" not in words and s.feed_mode != 930:
+                s.feed *= s.units / new        # LinuxCNC: the feed in effect keeps its speed
+            s.units = new
         # 12 cutter compensation (G40 only)
         # 13 tool length
         if tl:

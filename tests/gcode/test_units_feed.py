@@ -22,6 +22,12 @@ def test_pure_rotary_feed_is_degrees_per_minute(run):
     assert run("G1 X1 A90 F180").toolpath.feed[0] == pytest.approx(0.003)  # linear axes move: mm/min
 
 
+def test_feed_in_effect_keeps_its_speed_across_a_unit_change(run):
+    tp = run("G21 G1 X1 F254", "G20", "X1", "G20 F10 X2").toolpath
+    assert tp.feed[1] == pytest.approx(tp.feed[0])           # 254 mm/min = 10 in/min
+    assert tp.feed[2] == pytest.approx(10 * 0.0254 / 60)     # an F with the G20 is in inches
+
+
 def test_inverse_time_feed(run):
     tp = run("G93 G1 X30 F2", "G2 X0 Y0 I-15 F0.5").toolpath
     assert tp.duration[0] == pytest.approx(30.0)          # F2: the move takes 1/2 minute
