@@ -64,3 +64,23 @@ def test_limits_and_unknown_words(mill):
     with pytest.raises(ik.IKError) as e:
         mill.solve(via_points([[0, 0, 0]], rotary=[[0, 0.3, 0]], line=[9]))
     assert e.value.line == 9 and "B axis" in str(e.value)
+
+
+def test_a_pure_rotary_move_turns_c_and_compensates_xyz(mill):
+    """Tool tip fixed on the part while C turns (the path parameter is then the angle, rad)."""
+    k = 31
+    c = np.linspace(0.0, 1.5, k)
+    p = np.tile([0.1, 0.02, 0.01], (k, 1))
+    rot = np.c_[np.full(k, 0.4), np.zeros(k), c]
+    jp = mill.solve(via_points(p, rotary=rot, rotary_rate=np.tile([0.0, 0.0, 1.0], (k, 1))))
+    np.testing.assert_allclose(jp.dq_ds[:, 1], 1.0, atol=1e-12)  # dC/ds
+    np.testing.assert_allclose(jp.dq_ds[:, 0], 0.0, atol=1e-12)  # A stays
+    dc = c[1] - c[0]
+    np.testing.assert_allclose((jp.q[2:, 2:] - jp.q[:-2, 2:]) / (2 * dc), jp.dq_ds[1:-1, 2:], atol=1e-3)
+    # XYZ run on a circle about the C axis: through (0, 0, 0.05) + Rx(A) (0, 0, -0.05), along Rx(A) z
+    ca, sa = np.cos(0.4), np.sin(0.4)
+    d = np.array([0.0, -sa, ca])
+    rel = jp.q[:, 2:] - (np.array([0.0, 0.0, 0.05]) - 0.05 * d)
+    radius = np.linalg.norm(rel - np.outer(rel @ d, d), axis=1)
+    assert np.ptp(radius) < 1e-12 and np.ptp(rel @ d) < 1e-12
+    assert radius[0] == pytest.approx(np.hypot(0.1 - 0.06, 0.02 - 0.06))  # the part point's distance from C
