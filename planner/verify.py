@@ -145,17 +145,22 @@ def torque_times(traj: Trajectory, rate: float) -> np.ndarray:
 
 
 def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | None = None,
-           torque_rate: float = TORQUE_RATE) -> Report:
+           torque_rate: float = TORQUE_RATE, rate: float = GRID_RATE) -> Report:
     """Check ``traj`` against ``limits``; ``torque(q, qd, qdd)`` adds the torque check.
 
-    Kinematic quantities are checked on :func:`dense_times`; torque, one
-    inverse-dynamics evaluation per sample, on :func:`torque_times` at
-    ``torque_rate`` (pass the machine's servo rate), or at the samples of a file.
+    Kinematic quantities of exact pieces are checked on :func:`dense_times` at
+    ``rate`` plus every instant where a piece's position, velocity,
+    acceleration or jerk is extreme (planner.extrema): the peaks are exact.
+    Torque, one inverse-dynamics evaluation per sample, on :func:`torque_times`
+    at ``torque_rate`` (pass the machine's servo rate).  Samples from a file
+    are checked where they are.
     """
+    from planner.extrema import stationary_times
+
     with_torque = torque is not None and np.any(np.isfinite(limits.torque))
     acc = _Accumulator(limits, with_torque)
     if isinstance(traj, Trajectory):
-        t = dense_times(traj)
+        t = np.union1d(dense_times(traj, rate), stationary_times(traj, _bounds(limits)))
         for s in range(0, t.size, CHUNK):
             tc = t[s:s + CHUNK]
             acc.add(tc, traj.line_at(tc), position=traj.evaluate(tc, 0), velocity=traj.evaluate(tc, 1),
@@ -178,6 +183,15 @@ def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | N
         names = traj.joint_names or tuple(f"q{j}" for j in range(traj.q.shape[1]))
         duration = float(traj.t[-1] - traj.t[0]) if traj.t.size else 0.0
     return acc.report(names, duration)
+
+
+def _bounds(limits: JointLimits) -> dict:
+    """order -> (centre, half-width) of the position, velocity, acceleration and jerk limits."""
+    lo, hi = limits.position[:, 0], limits.position[:, 1]
+    out = {0: (0.5 * (lo + hi), 0.5 * (hi - lo))}
+    for r, lim in enumerate((limits.velocity, limits.acceleration, limits.jerk), start=1):
+        out[r] = (np.zeros_like(lim), lim)
+    return {r: (np.where(np.isfinite(c), c, 0.0), np.where(np.isfinite(h), h, np.inf)) for r, (c, h) in out.items()}
 
 
 class _Accumulator:
@@ -286,7 +300,7 @@ def verify_program(traj: Trajectory, machine, toolpath=None, stock=None) -> Repo
     (at the servo rate); with the programmed ``toolpath``, feed and path deviation per line;
     with a ``planner.stock.Stock``, every rapid through material."""
     torque = machine.inverse_dynamics if machine.dynamics() is not None else None
-    report = verify(traj, machine.limits, torque, machine.servo_rate)
+    report = verify(traj, machine.limits, torque, machine.servo_rate, machine.servo_rate)
     return report if toolpath is None else check_program(report, traj, machine, toolpath, stock)
 
 

@@ -1,0 +1,46 @@
+"""Exact peaks: the verifier adds every piece's stationary instants to its grid."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from ik.jointpath import JointLimits
+from planner.extrema import stationary_times
+from planner.trajectory import Trajectory
+from planner.verify import verify
+
+LIMITS = JointLimits(np.array([[-10.0, 10.0]]), np.array([1.0]), np.array([1.0]), np.array([1.0]), np.array([np.nan]))
+
+
+def test_cubic_velocity_peak_between_grid_points_is_exact():
+    # q = t^2 - t^3/3 on [0, 2]: qd = 2t - t^2 peaks at t = 1 with 1.0; shift it to an odd time
+    t0 = 0.123456
+    c = np.array([[[0.0], [2 * t0 - t0 ** 2], [1 - t0], [-1 / 3]]])
+    traj = Trajectory(np.array([0.0, 2.0]), c)
+    report = verify(traj, LIMITS, rate=3.0)  # a grid of 3 Hz alone would miss the peak
+    assert report.peak_ratio["velocity"][0] == pytest.approx(1.0, rel=1e-14)
+    assert report.peak_ratio["acceleration"][0] == pytest.approx(2 + 2 * t0, rel=1e-14)  # qdd = 2(1 - t0) - 2t at t = 2
+    np.testing.assert_allclose(stationary_times(traj, {1: None}), [1 - t0], rtol=1e-14)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.floats(0.2, 3.0))
+def test_quintic_peaks_match_a_fine_grid(coeffs, T):
+    traj = Trajectory(np.array([0.0, T]), np.array(coeffs)[None, :, None])
+    report = verify(traj, LIMITS, rate=1.0)
+    fine = np.linspace(0, T, 200001)
+    for order, q in enumerate(("velocity", "acceleration", "jerk"), start=1):
+        brute = np.abs(traj.evaluate(fine, order)).max()
+        assert report.peak_ratio[q][0] >= brute * (1 - 1e-9)
+        assert report.peak_ratio[q][0] <= brute * (1 + 1e-6) + 1e-12
+
+
+def test_pieces_far_from_their_limits_are_skipped_but_none_that_can_reach_them():
+    rng = np.random.default_rng(5)
+    c = rng.normal(size=(400, 6, 1))
+    traj = Trajectory(np.concatenate([[0.0], np.cumsum(rng.uniform(0.2, 1.0, 400))]), c)
+    every = stationary_times(traj, {1: None})
+    lim = np.abs(traj.evaluate(every, 1)).max() * 0.8
+    some = stationary_times(traj, {1: (np.zeros(1), np.array([lim]))})
+    assert some.size < every.size
+    reach = every[np.abs(traj.evaluate(every, 1))[:, 0] > lim]
+    assert np.isin(reach, some).all()
