@@ -189,11 +189,12 @@ class Machine:
 
     def _tool_motion(self, via: ViaPoints):
         """Tool orientations (k, 3, 3) and their angular rates per metre of path (k, 3), work frame."""
-        if self.chooses_tool_rotation and len(via) and not np.any(via.rotary):
-            psi, dpsi = free_rotation(self, via.position, self.spec.max_tool_rotation_rate)
-            R = self.kin.orientation(np.zeros((1, 3)))[0] @ rot(2, psi)
-            return R, R[:, :, 2] * dpsi[:, None]
-        return self.kin.orientation(via.rotary), self.kin.angular_rate(via.rotary, via.rotary_rate)
+        R, omega = self.kin.orientation(via.rotary), self.kin.angular_rate(via.rotary, via.rotary_rate)
+        if self.chooses_tool_rotation and len(via):  # turned about the tool axis by psi(s)
+            psi, dpsi = free_rotation(self, via.position, R, self.spec.max_tool_rotation_rate)
+            R = R @ rot(2, psi)
+            omega = omega + R[:, :, 2] * dpsi[:, None]
+        return R, omega
 
     @property
     def follows_tool_axis_only(self) -> bool:

@@ -1,6 +1,6 @@
-"""The free rotation about the tool axis (3-axis programs on 6-axis arms), chosen along the path.
+"""The free rotation about the tool axis (programs on 6-axis arms), chosen along the path.
 
-A 3-axis program fixes the tool axis only; the rotation psi about it is the arm's to choose
+A 3-axis program fixes the tool axis only (a 5-axis one its direction by A/B/C); the rotation psi about it is the arm's to choose
 (RoboDK's "robot machining" freedom). ``free_rotation`` picks psi(s) to stay away from
 singularities and joint limits, smoothly and within a rate bound |dpsi/ds| <= rate:
 
@@ -28,12 +28,13 @@ MAX_DECISIONS = 2000
 SMOOTHNESS = 0.05  # cost per rad^2 of change between decision points
 
 
-def free_rotation(machine, position: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
-    """psi (k,) and dpsi/ds (k,) about the tool axis for tool-tip positions (k, 3) in the work frame."""
+def free_rotation(machine, position: np.ndarray, R_axis: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """psi (k,) and dpsi/ds (k,) about the tool axis for tool-tip positions (k, 3) in the work frame
+    and the program's tool orientations R_axis (k, 3, 3) (turned by Rz(psi) about their z axis)."""
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(position, axis=0), axis=1))])
     grid = np.linspace(-np.pi, np.pi, GRID, endpoint=False)
     dec = _decision_points(s, TWO_PI / GRID / rate)
-    cost = _costs(machine, position[dec], grid)
+    cost = _costs(machine, position[dec], R_axis[dec], grid)
     if not np.isfinite(cost).any(axis=1).all():
         i = int(dec[np.argmin(np.isfinite(cost).any(axis=1))])
         raise PointError(i, "no rotation about the tool axis reaches this point on the configuration kept from home")
@@ -66,12 +67,11 @@ def _decision_points(s: np.ndarray, grid_step_length: float) -> np.ndarray:
     return np.unique(np.append(dec, len(s) - 1))
 
 
-def _costs(machine, p: np.ndarray, grid: np.ndarray) -> np.ndarray:
+def _costs(machine, p: np.ndarray, R_axis: np.ndarray, grid: np.ndarray) -> np.ndarray:
     """(m, G) cost of each grid angle at each decision point (inf where infeasible)."""
     m, G = len(p), len(grid)
-    R0 = machine.kin.orientation(np.zeros((1, 3)))[0]
-    R = R0 @ rot(2, grid)  # (G, 3, 3)
-    T_work = transform(np.broadcast_to(R, (m, G, 3, 3)), np.broadcast_to(p[:, None, :], (m, G, 3))).reshape(-1, 4, 4)
+    R = R_axis[:, None] @ rot(2, grid)[None]  # (m, G, 3, 3)
+    T_work = transform(R, np.broadcast_to(p[:, None, :], (m, G, 3))).reshape(-1, 4, 4)
     T = machine.spec.base_T_work @ T_work @ machine._tool_T_flange
     kin = machine.kin
     q = kin.branch(T, kin.branch_index(machine.home, machine.spec.config))

@@ -102,3 +102,18 @@ def test_numerical_ik_leaves_the_rotation_about_the_tool_axis_free(tmp_path):
         V = m.jacobian(jp.q[i]) @ jp.dq_ds[i]
         np.testing.assert_allclose(V[:3], t[i], atol=1e-9)
         np.testing.assert_allclose(np.cross(V[3:], T[i, :3, 2]), 0.0, atol=1e-9)
+
+
+def test_a_five_axis_program_keeps_its_tool_axis_and_frees_the_rotation_about_it(tmp_path):
+    p, t = arc_around_the_base()
+    k = len(p)
+    abc = np.tile([0.25, -0.15, 0.0], (k, 1))  # a tilted tool
+    with pytest.raises(ik.IKError):
+        tight_wrist_ur5(tmp_path).solve(via_points(p, rotary=abc, tangent=t))
+    m = tight_wrist_ur5(tmp_path, tool_rotation="free")
+    jp = m.solve(via_points(p, rotary=abc, tangent=t))
+    T = m.tool_pose(jp.q)
+    axis = m.kin.orientation(abc)[:, :, 2]  # the program's tool axis
+    assert np.abs(T[:, :3, 3] - p).max() < 1e-9
+    np.testing.assert_allclose(T[:, :3, 2], axis, atol=1e-9)
+    assert np.all((jp.q[:, 5] > 1.0) & (jp.q[:, 5] < 1.6))
