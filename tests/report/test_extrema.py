@@ -23,15 +23,24 @@ def test_cubic_velocity_peak_between_grid_points_is_exact():
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.floats(0.2, 3.0))
-def test_quintic_peaks_match_a_fine_grid(coeffs, T):
+@given(st.lists(st.floats(-3, 3), min_size=6, max_size=6), st.floats(0.2, 3.0), st.floats(0.3, 3.0))
+def test_quintic_peak_over_the_limit_is_exact(coeffs, T, factor):
+    """A piece that exceeds a limit is caught with its exact peak; one below it may be sampled only."""
     traj = Trajectory(np.array([0.0, T]), np.array(coeffs)[None, :, None])
-    report = verify(traj, LIMITS, rate=1.0)
     fine = np.linspace(0, T, 200001)
-    for order, q in enumerate(("velocity", "acceleration", "jerk"), start=1):
-        brute = np.abs(traj.evaluate(fine, order)).max()
-        assert report.peak_ratio[q][0] >= brute * (1 - 1e-9)
-        assert report.peak_ratio[q][0] <= brute * (1 + 1e-6) + 1e-12
+    brute = {q: np.abs(traj.evaluate(fine, k)).max() for k, q in enumerate(("velocity", "acceleration", "jerk"), 1)}
+    if min(brute.values()) < 1e-6:
+        return
+    limits = JointLimits(np.array([[-1e3, 1e3]]), *(np.array([factor * brute[q]]) for q in brute), np.array([np.nan]))
+    report = verify(traj, limits, rate=1.0)
+    for q, peak in brute.items():
+        got = report.peak_ratio[q][0] * factor * peak  # back to the value
+        assert got <= peak * (1 + 1e-9)
+        if factor < 1 - 1e-6:
+            assert got == pytest.approx(peak, rel=1e-7)
+            assert any(v.quantity == q for v in report.violations)
+        else:
+            assert not any(v.quantity == q for v in report.violations)
 
 
 def test_pieces_far_from_their_limits_are_skipped_but_none_that_can_reach_them():
