@@ -1,14 +1,16 @@
 """The free rotation about the tool axis (programs on 6-axis arms), chosen along the path.
 
-A 3-axis program fixes the tool axis only (a 5-axis one its direction by A/B/C); the rotation psi about it is the arm's to choose
-(RoboDK's "robot machining" freedom). ``free_rotation`` picks psi(s) to stay away from
-singularities and joint limits, smoothly and within a rate bound |dpsi/ds| <= rate:
+A 3-axis program fixes the tool axis only (a 5-axis one sets its direction by A/B/C); the
+rotation psi about it is the arm's to choose (RoboDK's "robot machining" freedom).
+``free_rotation`` picks psi(s) to stay away from singularities and joint limits, smoothly
+and within a rate bound |dpsi/ds| <= rate:
 
 1. decision points one grid step's worth of path apart (2 pi / GRID / rate, at most
-   ``MAX_DECISIONS``), psi on a grid of ``GRID`` angles; at each, the closed-form IK on the machine's branch gives a cost
-   -log(|det J|^(1/n)) (J: the task rows; |det J| is Yoshikawa's manipulability) + sum over joints of 0.01 / (distance to the
-   nearer limit) + 0.1 (1 - cos psi) (prefer the fixed orientation when all else is equal);
-   infeasible (no solution, outside limits) costs inf;
+   ``MAX_DECISIONS``), psi on a grid of ``GRID`` angles; at each, the closed-form IK on the
+   machine's branch gives the cost -log(|det J|^(1/n)) (J: the task rows; |det J| is
+   Yoshikawa's manipulability) + the sum over joints of 0.01 / (distance to the nearer
+   limit) + 0.1 (1 - cos psi) (the fixed orientation when all else is equal); infeasible
+   (no solution, outside the limits) costs inf;
 2. dynamic programming (Viterbi) over the grid: consecutive decision points may differ by at
    most rate * (path between them), plus a small smoothness cost on the change;
 3. the chosen angles are smoothed by a 5-point moving average (which keeps the rate bound)

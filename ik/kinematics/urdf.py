@@ -60,13 +60,13 @@ class Kinematics(BaseKinematics):
 def dls_path(frame, T: np.ndarray, seed: np.ndarray, redundant: bool = False, rows=ALL_ROWS) -> np.ndarray:
     """q (k, n) for frame poses T (k, 4, 4), each warm-started from the previous solutions.
 
-    ``rows``: the components of the local log6 error to drive to zero (AXIS_ROWS leaves the
+    The start of each point (non-redundant arms) is the quadratic extrapolation of the last
+    three solutions over the path parameter (arc length plus 0.1 m per radian of tool
+    rotation), which on smooth stretches is already within the tolerance; otherwise chord
+    steps with the last damped pseudo-inverse follow, and a fresh Jacobian (damped
+    Gauss-Newton on log6) whenever a step fails to shrink the error a hundredfold.
+    ``rows``: the components of the local log6 error driven to zero (AXIS_ROWS leaves the
     rotation about the frame's z axis free).
-    The start of each point (non-redundant arms) is the quadratic extrapolation of the last three solutions over
-    the path parameter (arc length plus 0.1 m per radian of tool rotation), which on smooth
-    stretches is already within the tolerance; otherwise chord steps with the last damped
-    pseudo-inverse follow, and a fresh Jacobian (damped Gauss-Newton on log6) whenever a
-    step fails to shrink the error a hundredfold.
     """
     import pinocchio as pin
 
@@ -83,8 +83,9 @@ def dls_path(frame, T: np.ndarray, seed: np.ndarray, redundant: bool = False, ro
             q = _extrapolate(s[i - 3:i], out[i - 3:i], s[i])
         q = solver.converge(target, q)
         if q is None:
-            raise PointError(i, f"damped least squares did not reach the pose at ({', '.join(f'{x:.6g}' for x in Ti[:3, 3])}) m "
-                                f"in the base frame to {TOLERANCE:g} in {MAX_ITERATIONS} iterations (out of reach or singular)")
+            where = ", ".join(f"{x:.6g}" for x in Ti[:3, 3])
+            raise PointError(i, f"damped least squares did not reach the pose at ({where}) m in the base frame "
+                                f"to {TOLERANCE:g} in {MAX_ITERATIONS} iterations (out of reach or singular)")
         out[i] = q
     return out
 
