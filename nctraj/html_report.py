@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from nctraj.report import source_line, summary_lines, violation_value
+from planner.path_check import FEED_TOL
 from planner.trajectory import Trajectory
 from planner.verify import CHUNK, QUANTITIES, Report, dense_times
 
@@ -220,17 +221,17 @@ def _peak_table(report: Report) -> str:
     rows = ["<table class=\"peaks\"><tr><th>peak / limit</th>" + "".join(f"<th class=num>{q}</th>" for q in qs)
             + ("<th class=num>feed</th><th class=num>path</th>" if report.path is not None else "") + "</tr>"]
 
-    def cell(x):
+    def cell(x, allowed=1.0):
         if x is None or not np.isfinite(x):
             return "<td class=num>-</td>"
-        return f"<td class=\"num{' over' if x > 1 else ''}\">{100 * x:.1f}%</td>"
+        return f"<td class=\"num{' over' if x > allowed else ''}\">{100 * x:.1f}%</td>"
 
     for j, name in enumerate(report.joint_names):
         rows.append(f"<tr><th>{_esc(name)}</th>" + "".join(cell(report.peak_ratio[q][j]) for q in qs)
                     + ("<td></td><td></td>" if report.path is not None else "") + "</tr>")
     if report.path is not None:
         rows.append("<tr><th>tool</th>" + "<td></td>" * len(qs)
-                    + cell(report.path.peak_ratio["feed"]) + cell(report.path.peak_ratio["path"]) + "</tr>")
+                    + cell(report.path.peak_ratio["feed"], 1 + FEED_TOL) + cell(report.path.peak_ratio["path"]) + "</tr>")
     return "".join(rows) + "</table>"
 
 

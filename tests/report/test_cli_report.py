@@ -1,6 +1,8 @@
 """`nctraj verify` end to end: a hand-made violating CSV, the JSON keys, the HTML page's structure."""
 import json
 import re
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -154,3 +156,25 @@ def test_machine_file_stock_flags_the_rapid_plunge_only(tmp_path, make_min_jerk)
     assert [v["line"] for v in json.loads((tmp_path / "s.json").read_text())["violations"]
             if v["quantity"] == "collision"] == [3]
     assert run("verify", npz, "--machine", "mill3", "--stock", stl).exit_code == 2  # --stock needs --program
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+HEADLESS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+            "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium not installed (apt-get install chromium)")
+def test_html_report_opens_in_headless_chromium_with_its_plots(tmp_path, make_min_jerk):
+    nc, npz, _ = _files(tmp_path, make_min_jerk, speedup=1.5)
+    page = tmp_path / "r.html"
+    run("verify", npz, "--machine", "mill3", "--program", nc, "--html", page)
+    profile = ["--user-data-dir=" + str(tmp_path / "profile")]
+    dom = subprocess.run([CHROMIUM, *HEADLESS, *profile, "--dump-dom", page.as_uri()],
+                         capture_output=True, text=True, timeout=120).stdout
+    assert dom.count("<svg") == 6 and dom.count('class="series"') >= 6
+    assert re.findall(r'<tr class="violation">', dom) and 'id="L5"' in dom
+    shot = tmp_path / "r.png"
+    subprocess.run([CHROMIUM, *HEADLESS, *profile, "--window-size=1200,2400", f"--screenshot={shot}", page.as_uri()],
+                   capture_output=True, timeout=120)
+    png = shot.read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 50_000  # a page of plots, not a blank one
