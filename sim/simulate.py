@@ -3,14 +3,15 @@
 Each servo period the (optionally quantised) encoders are read, the controller
 computes τ, the drive saturates it, and the plant integrates
 M(θ)θ̈ + C(θ,θ̇)θ̇ + N(θ) = τ - τ_f over the period with τ held (zero-order hold),
-which is what a digital servo does.  Integrators, all on pinocchio's ABA:
+which is what a digital servo does.  Friction acts implicitly after each step
+(Plant.friction_step).  Integrators, all on pinocchio's ABA:
 
 - ``midpoint`` (default): explicit midpoint rule, two ABA per step, second
   order.  At 1 kHz it reproduces the held-torque plant (RK4 with sub-steps)
   to ~1e-7 rad on a 6-axis arm.
-- ``euler``: semi-implicit Euler, one ABA per step, first order: ~1.6x faster,
-  but at 1 kHz it overstates a computed-torque tracking error ~5x and lets the
-  free UR5's energy drift ~15 J in 10 s.  For quick looks at long programs.
+- ``euler``: semi-implicit Euler, one ABA per step, first order: ~1.4x faster,
+  but at 1 kHz it misstates a computed-torque tracking error by up to 5x and
+  lets the free UR5's energy drift ~15 J in 10 s.  For quick looks at long programs.
 - ``rk4``: classic Runge-Kutta, four ABA per step, for accuracy checks.
 """
 from __future__ import annotations

@@ -193,3 +193,27 @@ def test_reference_holds_the_end_and_a_diverging_loop_stops():
 
     doc = summary(r, plant, "negative damping", ("spin",), tool_errors(r, plant))
     assert doc["diverged_at"] == r.diverged_at and to_json(doc)   # valid JSON, no NaN
+
+
+def test_midpoint_reproduces_the_held_torque_plant():
+    # The servo holds τ over each period; RK4 with 8 sub-steps integrates that plant to ~1e-13.
+    # Midpoint at one step per period must agree to a few µrad on UR5 computed-torque tracking;
+    # semi-implicit Euler is visibly off (first order).
+    import ik
+    from servo import ComputedTorque
+
+    model, tool = ik.load_machine("ur5").dynamics()
+    plant = Plant.build(model, tool)
+    q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
+    h, T = np.array([0.8, 0.5, -0.6, 0.5, 0.5, 0.5]), 1.5
+    c = np.zeros((1, 6, 6))
+    c[0, 0], c[0, 3], c[0, 4], c[0, 5] = q0, 10 * h / T ** 3, -15 * h / T ** 4, 6 * h / T ** 5
+    traj = Trajectory(np.array([0.0, T]), c)
+
+    def run(integrator, substeps=1):
+        return simulate(plant, ComputedTorque(model, 400.0, 40.0), traj, 1000.0, q0=q0 + 0.02,
+                        integrator=integrator, substeps=substeps).q
+
+    truth = run("rk4", 8)
+    midpoint, euler = np.abs(run("midpoint") - truth).max(), np.abs(run("euler") - truth).max()
+    assert midpoint < 3e-6 and euler > 20 * midpoint         # measured 1.1e-6 and 1.1e-4 rad
