@@ -7,6 +7,8 @@ acceleration may restart at each phase (trapezoids jump in acceleration).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from planner.trajectory import Trajectory
@@ -22,7 +24,7 @@ def phases_to_trajectory(q0: float, v0: float, durations, jerks, accelerations=N
     """
     durations = np.asarray(durations, float)
     jerks = np.asarray(jerks, float)
-    keep = durations > 0
+    keep = durations > 1e-13 * (1 + durations.sum())  # rounding-length phases are integrated, not kept
     rows, breaks = [], [t0]
     q, v, a = 0.0, sign * v0, 0.0
     for i, (d, j) in enumerate(zip(durations, jerks)):
@@ -58,13 +60,20 @@ def stack(trajectories: list[Trajectory], names=None) -> Trajectory:
     if breaks.size == 1:
         breaks = np.array([t0, t0])
     start, mid = breaks[:-1], 0.5 * (breaks[:-1] + breaks[1:])
-    fact = np.cumprod(np.concatenate([[1.0], np.arange(1.0, K)]))
+    binom = [[math.comb(m, k) for k in range(K)] for m in range(K)]
     cols = []
     for tr in trajectories:
         if tr.breaks[0] != t0:
             raise ValueError("stacked trajectories must start at the same time")
-        # Taylor coefficients of the containing piece at each new piece start
-        col = np.stack([tr.evaluate(start, k) / fact[k] for k in range(K)], axis=1)
+        # the piece holding each new piece's middle, Taylor-shifted to the new start:
+        # c'_k = sum_m C(m, k) c_m tau^(m-k)
+        idx = tr.piece_index(mid)
+        tau = (start - tr.breaks[idx])[:, None]
+        c = tr.coeffs[idx]
+        col = np.zeros((start.size, K, tr.n_joints))
+        for k in range(c.shape[1]):
+            for m in range(c.shape[1] - 1, k - 1, -1):
+                col[:, k] = col[:, k] * tau + binom[m][k] * c[:, m]
         held = mid > tr.breaks[-1] + tol
         if np.any(held):
             col[held] = 0.0

@@ -114,12 +114,13 @@ def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, am
     ``fastest``: the peak velocity of the joint's minimum-time profile, if known."""
     h = q1 - q0
     vc = None
-    through_zero = (v0 * _ramp(abs(v0), amax, jmax)[1] + v1 * _ramp(abs(v1), amax, jmax)[1]) / 2
-    if abs(h - through_zero) <= 1e-12 * (1 + abs(h)) and \
-            T >= _ramp(abs(v0), amax, jmax)[1] + _ramp(abs(v1), amax, jmax)[1]:
-        vc = 0.0  # stop, wait, leave: the ramps through zero cover h exactly
+    t0, t1 = _ramp(abs(v0), amax, jmax)[1], _ramp(abs(v1), amax, jmax)[1]
+    left = h - (v0 * t0 + v1 * t1) / 2  # what ramps through zero velocity leave to cruise
+    if abs(left) <= 1e-12 * (1 + abs(h) + vmax * T) and T >= t0 + t1:
+        vc = 0.0  # stop, wait, leave
+    slow = left / (T - t0 - t1) if T > t0 + t1 else 0.0  # the slow cruise near zero, to first order
     for guess in ([fastest, None] if fastest is not None else [None]) if vc is None else ():
-        vc = _cruise_velocity(h, v0, v1, vmax, amax, jmax, T, guess)
+        vc = _cruise_velocity(h, v0, v1, vmax, amax, jmax, T, guess, slow)
         if vc is not None:
             break
     if vc is None:
@@ -131,17 +132,17 @@ def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, am
                    math.copysign(jmax * Tj2, v1 - vc), q0, v0)
 
 
-def _cruise_velocity(h, v0, v1, vmax, amax, jmax, T, fastest) -> float | None:
+def _cruise_velocity(h, v0, v1, vmax, amax, jmax, T, fastest, slow) -> float | None:
     """The fastest cruise velocity of duration T on the scan, in the direction of motion
     first; ``fastest`` (default: the time-optimal peak velocity, whose duration is at most
-    T) joins the scan so that durations near the minimum are bracketed."""
+    T) and ``slow`` (a first-order estimate of a slow cruise) join the scan so that
+    durations near the minimum and long ones are bracketed."""
     if fastest is None:
         fastest = double_s_optimal(0.0, h, v0, v1, vmax, amax, jmax).vlim
     direction = 1.0 if h >= 0 else -1.0
     for side in (direction, -direction):
-        vc = side * vmax * _SCAN
-        if fastest * side > 0:
-            vc = np.sort(np.append(vc, fastest))[::int(side)]
+        extra = [v for v in (fastest, slow / 2, slow, 2 * slow) if v * side > 0 and abs(v) <= vmax]
+        vc = np.sort(np.concatenate([side * vmax * _SCAN, extra]))[::int(side)]
         f = _family(vc, h, v0, v1, amax, jmax) - T
         ok = np.isfinite(f)
         brackets = np.flatnonzero(ok[:-1] & ok[1:] & (f[:-1] * f[1:] <= 0))
