@@ -1,11 +1,12 @@
 """UR5 at 1 kHz: nctraj's servo loop with computed torque vs a plain per-step Python loop around
 pinocchio's ``aba`` with PD (the peer), on the same reference and the same simulated time.
 
-Prints simulated-seconds per wall-second (x real time) of both and their ratio.  The
+Prints simulated seconds per wall second (x real time) of both and their ratio.  The
 issue's target is >= 100x real time for computed torque with pinocchio in the loop.
-Our default plant integrator (midpoint) calls ABA twice per period; the peer's
-semi-implicit Euler once, so the midpoint row is also shown against a one-ABA
-peer count.
+The peer integrates with semi-implicit Euler (one ABA per period); nctraj's rows
+are its three plant integrators: ``euler`` (one ABA, like for like), ``midpoint``
+(the default, two ABA, second order) and ``rk4`` (four ABA).  Absolute numbers
+move with machine load; the ratios are what to compare.
 """
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ from a bandwidth (servo.gains).
 """
 from __future__ import annotations
 
-from servo.adaptive import AdaptiveComputedTorque
+from servo.adaptive import DEFAULT_GAMMA, AdaptiveComputedTorque
 from servo.gains import DEFAULT_BANDWIDTH, from_bandwidth
 from servo.joint import PD, AugmentedPD, ComputedTorque, PDGravity, joint_inertia_diagonal
 from servo.workspace import AugmentedWorkspacePD, WorkspacePD, task_inertia
@@ -47,7 +47,7 @@ def make_controller(name: str, model, tool_frame: int, q0, *, kp=None, kv=None,
     if workspace:
         return cls(model, tool_frame, kp, kv, rows=rows)
     if cls is AdaptiveComputedTorque:
-        return cls(model, tool_frame, kp, kv, **({} if gamma is None else {"gamma": gamma}))
+        return cls(model, tool_frame, kp, kv, gamma=DEFAULT_GAMMA if gamma is None else gamma)
     return cls(model, kp, kv)
 
 

@@ -5,7 +5,8 @@ workspace dynamics M̃ = J⁻ᵀMJ⁻¹, C̃ = J⁻ᵀ(CJ⁻¹ + M d/dt(J⁻¹))
 x is the tool frame's pose: position and, for the rotation rows, the rotation
 vector of R_d Rᵀ; velocities are the frame's spatial velocity with world-aligned
 axes (pinocchio LOCAL_WORLD_ALIGNED), linear rows first.  ``rows`` picks the
-task coordinates (all six for a 6-axis arm, e.g. (0, 2) for a planar arm in xz);
+task coordinates (by default all six for a 6-axis arm and the position for a
+3-axis machine; e.g. (0, 2) for a planar arm in xz);
 there must be as many as joints so J is square.  The reference x_d(t) is the
 tool pose along θ_d(t): x_d = f(θ_d), ẋ_d = J(θ_d)θ̇_d, ẍ_d = J(θ_d)θ̈_d + J̇(θ_d)θ̇_d.
 """
@@ -24,9 +25,9 @@ class ToolTask:
 
         n = model.nv
         if rows is None:
-            if n != 6:
+            if n not in (3, 6):
                 raise ValueError(f"a {n}-joint machine needs the task rows to use (e.g. (0, 2))")
-            rows = range(6)
+            rows = range(n)  # the pose of a 6-axis arm, the position of a 3-axis machine
         self.rows = np.array(sorted(set(int(r) for r in rows)))
         if self.rows.size != n or self.rows.min() < 0 or self.rows.max() > 5:
             raise ValueError(f"need {n} distinct task rows in 0..5, got {tuple(rows)}")
