@@ -49,7 +49,7 @@ def bang_bang(q0: float, q1: float, amax: float, t0: float = 0.0) -> Trajectory:
 
 @dataclass(frozen=True)
 class Trapezoid:
-    """Trapezoidal velocity profile (Biagiotti & Melchiorri 2008 sec. 3.2.6): durations of
+    """Trapezoidal velocity profile (Biagiotti & Melchiorri 2008 sec. 3.2): durations of
     acceleration Ta, cruise Tv, deceleration Td, total T and cruise velocity vlim (signed,
     in the direction of motion)."""
 
@@ -76,7 +76,7 @@ def trapezoid(q0: float, q1: float, vmax: float, amax: float, v0: float = 0.0, v
     """Minimum-time trapezoidal velocity (the LFPB with the blend at amax and the linear
     part at vmax when reached), with boundary velocities v0, v1.
 
-    Biagiotti & Melchiorri 2008 eqs. 3.13-3.15 (q1 < q0 by the sign flip 3.31).  Feasible
+    Biagiotti & Melchiorri 2008 sec. 3.2 (q1 < q0 by the sign flip of sec. 3.4).  Feasible
     iff the cruise velocity sqrt(amax |h| + (v0^2 + v1^2)/2) is at least each boundary
     velocity in the direction of motion; otherwise the end point would be passed.
     Identical boundary states take no time.

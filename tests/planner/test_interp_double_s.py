@@ -148,3 +148,18 @@ def test_batch_equals_the_scalar_algorithm(cases):
 def test_batch_reports_the_infeasible_segment():
     with pytest.raises(InfeasibleError, match="segment 1: the displacement 1 is too short"):
         double_s_batch([0, 0], [10, 1], [1, 10], [0, 0], 10, 10, 30)
+
+
+@SETTINGS
+@given(boundary, limits)
+def test_exact_amax_reduction_is_the_limit_of_the_books_loop(b, lim):
+    q0, q1, f0, f1, moving = b
+    vmax, amax, jmax = lim
+    row = (q0, q1, moving * f0 * vmax, moving * f1 * vmax, vmax, amax, jmax)
+    try:
+        exact = double_s(*row)
+    except InfeasibleError:
+        return
+    fine = double_s(*row, gamma=0.999)
+    assert exact.T <= fine.T * (1 + 1e-12)
+    assert fine.T <= exact.T * (1 + 3e-3)  # a within 0.1 % of the limit

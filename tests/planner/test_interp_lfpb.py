@@ -108,3 +108,16 @@ def test_lfpb_via_properties(check, theta, dt, acc):
             v = tr.evaluate(mid, 1)[0, 0]
             assert v == pytest.approx(r.linear_velocities[k])
             assert tr.evaluate(mid)[0, 0] - v * (mid - times[k]) == pytest.approx(theta[k], abs=1e-9)
+
+
+@SETTINGS
+@given(_f(-5, 5), _f(-5, 5), _f(0.5, 10))
+def test_bang_bang_is_the_minimum_time_at_bounded_acceleration(check, q0, q1, amax):
+    assume(abs(q1 - q0) > 1e-3)
+    tr = bang_bang(q0, q1, amax)
+    np.testing.assert_allclose(tr.evaluate(tr.breaks[[0, -1]]).ravel(), [q0, q1], atol=1e-9)
+    np.testing.assert_allclose(tr.evaluate(tr.breaks[[0, -1]], 1).ravel(), 0, atol=1e-9)
+    assert check.peak(tr, 2)[0] <= amax * (1 + 1e-12)
+    # ruckig with unbounded velocity and a huge jerk is the same minimum
+    T_r = check.ruckig_duration(q0, q1, 0, 0, 1e6, amax, 1e6 * amax)
+    assert tr.duration == pytest.approx(T_r, rel=1e-4)

@@ -63,3 +63,17 @@ def test_cubic_in_rn_is_the_cubic_per_coordinate(rows, T):
         one = p2p.cubic(p0[j], p1[j], T, v0[j], v1[j])
         np.testing.assert_allclose(tr.coeffs[:, :, j], one.coeffs[:, :, 0])
     np.testing.assert_allclose(tr.evaluate(T, 0)[0], p1, atol=1e-9)
+
+
+@SETTINGS
+@given(finite, finite, durations)
+def test_linear_and_parabolic_properties(check, q0, q1, T):
+    lin = p2p.linear(q0, q1, T)
+    np.testing.assert_allclose(lin.evaluate([0, T]).ravel(), [q0, q1], atol=1e-9)
+    np.testing.assert_allclose(lin.evaluate(np.linspace(0, T, 7), 1).ravel(), (q1 - q0) / T)
+    par = p2p.parabolic(q0, q1, duration=T)
+    np.testing.assert_allclose(par.evaluate([0, T]).ravel(), [q0, q1], atol=1e-9)
+    np.testing.assert_allclose(par.evaluate([0, T], 1).ravel(), 0, atol=1e-9)
+    assert check.jumps(par, 1)[0] < 1e-9  # C1, the acceleration switches sign at T/2
+    assert check.peak(par, 1)[0] == pytest.approx(2 * abs(q1 - q0) / T, abs=1e-9)
+    assert check.peak(par, 2)[0] == pytest.approx(4 * abs(q1 - q0) / T ** 2, abs=1e-9)
