@@ -23,6 +23,7 @@ from .modal import MM, PLANES
 from .toolpath import ARC, LINEAR, RAPID
 
 MIN_RUN = 8
+WINDOW = 65536
 DEG = math.pi / 180.0
 _LETTERS = "GXYZABCIJKFN"
 
@@ -39,16 +40,57 @@ _MARK = ~_NUMCH & ~_SPACE
 
 
 class FastPath:
-    """Plain-line classification of a program and vectorised execution of its runs."""
+    """Vectorised execution of the plain runs of a program, classified a window at a time
+    (bounded temporaries, cache-friendly)."""
 
-    def __init__(self, text: str, n: int, interp):
-        self.n = n
-        self.blocked_until = -1
+    def __init__(self, lines: list[str], interp):
+        self.lines = lines
         self.letters = _LETTERS + ("E" if interp.d.flag_words else "")
+        self.windows: dict[int, _Window] = {}
+        self.blocked_until = -1
+
+    def _window(self, pc: int) -> "_Window":
+        k = pc // WINDOW
+        w = self.windows.get(k)
+        if w is None:
+            self.windows.clear()                      # the program counter only moves forward
+            a = k * WINDOW
+            chunk = self.lines[a:a + WINDOW]
+            w = self.windows[k] = _Window(a, "\n".join(chunk) + "\n", len(chunk), self.letters)
+        return w
+
+    def try_run(self, it, pc: int) -> int:
+        """Run the plain run starting at ``pc`` if it is long enough; the new pc."""
+        if pc < self.blocked_until:
+            return pc
+        w = self._window(pc)
+        local = pc - w.start
+        if not w.plain[local]:
+            return pc
+        end = w.start + int(w.run_end[local])
+        if end - pc < MIN_RUN:
+            self.blocked_until = end
+            return pc
+        s = it.state
+        if s.feed_mode not in (930, 940) or s.motion not in (0, 10, 20, 30, 800):
+            return pc
+        cols = _execute(it, w, pc, end)
+        if cols is None:
+            self.blocked_until = end
+            return pc
+        it.buf.add_columns(cols)
+        it.executed += end - pc
+        return end
+
+
+class _Window:
+    """Plain-line classification and word table of ``n`` lines starting at line ``start``."""
+
+    def __init__(self, start: int, text: str, n: int, letters: str):
+        self.start = start
+        self.letters = letters
         self.plain = np.zeros(n, dtype=bool)
         self.run_end = np.zeros(n, dtype=np.int64)
-        if not text.endswith("\n"):
-            text += "\n"
         b = np.frombuffer(text.encode("ascii", "replace"), np.uint8)
         isnum = _NUMCH[b]
         # marks: every letter, newline or stray character; a number belongs to the mark before it
@@ -120,140 +162,122 @@ class FastPath:
         brk = np.append(np.flatnonzero(~plain), n)
         self.run_end = brk[np.searchsorted(brk, np.arange(n))]
 
-    # ------------------------------------------------------------------ running
-    def try_run(self, it, pc: int) -> int:
-        """Run the plain run starting at ``pc`` if it is long enough; the new pc."""
-        if pc < self.blocked_until or not self.plain[pc]:
-            return pc
-        end = int(self.run_end[pc])
-        if end - pc < MIN_RUN:
-            self.blocked_until = end
-            return pc
-        s = it.state
-        if s.feed_mode not in (930, 940) or s.motion not in (0, 10, 20, 30, 800):
-            return pc
-        cols = self._execute(it, pc, end)
-        if cols is None:
-            self.blocked_until = end
-            return pc
-        it.buf.add_columns(cols)
-        it.executed += end - pc
-        return end
 
-    def _execute(self, it, a: int, b: int):
-        s, off = it.state, it.off
-        cols = self.cols
-        g = cols["G"][a:b]
-        k = b - a
-        # modal motion, forward-filled from the state
-        mot = np.where(np.isnan(g), np.nan, g * 10)
-        mot = _ffill(mot, float(s.motion))
-        f = _ffill(cols["F"][a:b], s.feed)
-        words = [cols[c][a:b] for c in "XYZABC"]
-        given = [~np.isnan(w) for w in words]
-        has_axis = given[0] | given[1] | given[2] | given[3] | given[4] | given[5]
-        (i0, i1, n), (lu, lv), ln = PLANES[s.plane]
-        cu, cv, cn = (cols[c.upper()][a:b] for c in (lu, lv, ln))
-        has_ij = ~np.isnan(cu) | ~np.isnan(cv)
-        is_arc = (mot == 20) | (mot == 30)
-        moving = has_axis | (is_arc & has_ij)
-        if np.any(~np.isnan(cn)) or np.any(has_ij & ~is_arc):
-            return None                                   # unused/out-of-plane words: refuse path
-        if np.any(moving & (mot == 800)) or np.any(is_arc & moving & ~has_ij):
-            return None
-        if np.any(is_arc & moving) and (s.arc_absolute
-                                        or it.d.radius_rule is not linuxcnc_radius_check):
-            return None
-        feeding = moving & (mot != 0)
-        inverse_time = s.feed_mode == 930
-        if np.any(feeding & (f <= 0)) or (inverse_time and np.any(feeding & np.isnan(cols["F"][a:b]))):
-            return None
-        u = s.units
-        cur = off.to_program(it.pos, s.coord)
-        prog = np.empty((k + 1, 6))
-        for c in range(6):
-            if not given[c].any():
-                prog[:, c] = cur[c]
-                continue
-            w = words[c] * (u if c < 3 else DEG)
-            prog[0, c] = cur[c]
-            if s.absolute:
-                prog[1:, c] = _ffill(w, cur[c])
-            else:
-                prog[1:, c] = cur[c] + np.cumsum(np.nan_to_num(w))
-        # segments: the lines that move, from the previous line's position
-        rows = np.flatnonzero(moving)
-        p0 = prog[rows]          # position before line rows[i] (prog index = line index)
-        p1 = prog[rows + 1]
-        kind = np.where(mot[rows] == 0, RAPID, np.where(is_arc[rows], ARC, LINEAR))
-        same = np.all(p0 == p1, axis=1) & (kind != ARC)
-        rows, p0, p1, kind = rows[~same], p0[~same], p1[~same], kind[~same]
-        rot0, rot1 = p0[:, 3:] + _rotary_offset(off, s.coord), p1[:, 3:] + _rotary_offset(off, s.coord)
-        p0, p1 = p0[:, :3], p1[:, :3]
-        m = rows.size
-        start = _to_machine(off, s.coord, p0)
-        end = _to_machine(off, s.coord, p1)
-        center = np.full((m, 3), np.nan)
-        axis = np.full((m, 3), np.nan)
-        angle = np.full(m, np.nan)
-        duration = np.full(m, np.nan)
-        arcs = np.flatnonzero(kind == ARC)
-        if arcs.size:
-            r_ = rows[arcs]
-            q0, q1 = p0[arcs], p1[arcs]
-            c0 = q0[:, i0] + np.nan_to_num(cu[r_]) * u
-            c1 = q0[:, i1] + np.nan_to_num(cv[r_]) * u
-            r0 = np.hypot(q0[:, i0] - c0, q0[:, i1] - c1)
-            r1 = np.hypot(q1[:, i0] - c0, q1[:, i1] - c1)
-            unit = 1.0 / u
-            tol = 2 * (0.01 if u == MM else 0.001) * math.sqrt(2.0)
-            d = np.abs(r1 - r0) * unit
-            if np.any(r0 == 0) or np.any((d > 100 * tol) | ((d > tol) & (d > 0.001 * r0 * unit))):
-                return None
-            ccw = mot[r_] == 30
-            t0 = np.arctan2(q0[:, i1] - c1, q0[:, i0] - c0)
-            t1 = np.arctan2(q1[:, i1] - c1, q1[:, i0] - c0)
-            two_pi = 2 * math.pi
-            ang = np.where(ccw, np.where(t1 <= t0, t1 + two_pi, t1) - t0,
-                           t0 - np.where(t1 >= t0, t1 - two_pi, t1))
-            cen = q0.copy()
-            cen[:, i0], cen[:, i1] = c0, c1
-            center[arcs] = _to_machine(off, s.coord, cen)
-            ax = np.zeros((arcs.size, 3))
-            ax[:, n] = np.where(ccw, 1.0, -1.0)
-            r = off.rotation[s.coord]
-            if r:
-                cth, sth = math.cos(math.radians(r)), math.sin(math.radians(r))
-                x0, y0 = ax[:, 0].copy(), ax[:, 1].copy()
-                ax[:, 0], ax[:, 1] = cth * x0 - sth * y0, sth * x0 + cth * y0
-            axis[arcs] = ax
-            angle[arcs] = ang
-        # feeds: tool-tip length per minute, or degrees per minute for pure rotary moves
-        length = np.sqrt(np.einsum("ij,ij->i", end - start, end - start))
-        rot_len = np.linalg.norm(rot1 - rot0, axis=1)
-        if arcs.size:
-            length[arcs] = np.hypot(0.5 * (r0 + r1) * ang, q1[:, n] - q0[:, n])
-        if inverse_time:
-            dur = 60.0 / np.where(kind == RAPID, 1.0, f[rows])
-            duration = np.where(kind == RAPID, np.nan, dur)
-            fd = np.where(length > 0, length, rot_len) / dur
+def _execute(it, win: _Window, a: int, b: int):
+    """Rows of lines a..b (absolute indices, inside window ``win``), or None to hand them back."""
+    s, off = it.state, it.off
+    cols = {ch: col[a - win.start:b - win.start] for ch, col in win.cols.items()}
+    g = cols["G"]
+    k = b - a
+    # modal motion, forward-filled from the state
+    mot = np.where(np.isnan(g), np.nan, g * 10)
+    mot = _ffill(mot, float(s.motion))
+    f = _ffill(cols["F"], s.feed)
+    words = [cols[c] for c in "XYZABC"]
+    given = [~np.isnan(v) for v in words]
+    has_axis = given[0] | given[1] | given[2] | given[3] | given[4] | given[5]
+    (i0, i1, n), (lu, lv), ln = PLANES[s.plane]
+    cu, cv, cn = (cols[c.upper()] for c in (lu, lv, ln))
+    has_ij = ~np.isnan(cu) | ~np.isnan(cv)
+    is_arc = (mot == 20) | (mot == 30)
+    moving = has_axis | (is_arc & has_ij)
+    if np.any(~np.isnan(cn)) or np.any(has_ij & ~is_arc):
+        return None                                   # unused/out-of-plane words: refuse path
+    if np.any(moving & (mot == 800)) or np.any(is_arc & moving & ~has_ij):
+        return None
+    if np.any(is_arc & moving) and (s.arc_absolute
+                                    or it.d.radius_rule is not linuxcnc_radius_check):
+        return None
+    feeding = moving & (mot != 0)
+    inverse_time = s.feed_mode == 930
+    if np.any(feeding & (f <= 0)) or (inverse_time and np.any(feeding & np.isnan(cols["F"]))):
+        return None
+    u = s.units
+    cur = off.to_program(it.pos, s.coord)
+    prog = np.empty((k + 1, 6))
+    for c in range(6):
+        if not given[c].any():
+            prog[:, c] = cur[c]
+            continue
+        w = words[c] * (u if c < 3 else DEG)
+        prog[0, c] = cur[c]
+        if s.absolute:
+            prog[1:, c] = _ffill(w, cur[c])
         else:
-            fd = f[rows] * np.where(length > 0, u, DEG) / 60.0
-        feed = np.where(kind == RAPID, np.nan, fd)
-        # commit the state the run leaves behind
-        it.pos = list(it.pos)
-        if m:
-            it.pos = [float(x) for x in end[-1]] + [float(x) for x in rot1[-1]]
-        if any(g.any() for g in given[3:]):
-            it.uses_rotary = True
-        ns = s.copy()
-        ns.motion = int(mot[-1])
-        ns.feed = float(f[-1])
-        it.state = ns
-        return {"kind": kind.astype(np.int8), "start": start, "end": end, "center": center,
-                "axis": axis, "angle": angle, "rotary_start": rot0, "rotary_end": rot1,
-                "feed": feed, "duration": duration, "tolerance": np.full(m, s.tolerance),
-                "line": (a + rows + 1 + it.base).astype(np.int32)}
+            prog[1:, c] = cur[c] + np.cumsum(np.nan_to_num(w))
+    # segments: the lines that move, from the previous line's position
+    rows = np.flatnonzero(moving)
+    p0 = prog[rows]          # position before line rows[i] (prog index = line index)
+    p1 = prog[rows + 1]
+    kind = np.where(mot[rows] == 0, RAPID, np.where(is_arc[rows], ARC, LINEAR))
+    same = np.all(p0 == p1, axis=1) & (kind != ARC)
+    rows, p0, p1, kind = rows[~same], p0[~same], p1[~same], kind[~same]
+    rot0, rot1 = p0[:, 3:] + _rotary_offset(off, s.coord), p1[:, 3:] + _rotary_offset(off, s.coord)
+    p0, p1 = p0[:, :3], p1[:, :3]
+    m = rows.size
+    start = _to_machine(off, s.coord, p0)
+    end = _to_machine(off, s.coord, p1)
+    center = np.full((m, 3), np.nan)
+    axis = np.full((m, 3), np.nan)
+    angle = np.full(m, np.nan)
+    duration = np.full(m, np.nan)
+    arcs = np.flatnonzero(kind == ARC)
+    if arcs.size:
+        r_ = rows[arcs]
+        q0, q1 = p0[arcs], p1[arcs]
+        c0 = q0[:, i0] + np.nan_to_num(cu[r_]) * u
+        c1 = q0[:, i1] + np.nan_to_num(cv[r_]) * u
+        r0 = np.hypot(q0[:, i0] - c0, q0[:, i1] - c1)
+        r1 = np.hypot(q1[:, i0] - c0, q1[:, i1] - c1)
+        unit = 1.0 / u
+        tol = 2 * (0.01 if u == MM else 0.001) * math.sqrt(2.0)
+        d = np.abs(r1 - r0) * unit
+        if np.any(r0 == 0) or np.any((d > 100 * tol) | ((d > tol) & (d > 0.001 * r0 * unit))):
+            return None
+        ccw = mot[r_] == 30
+        t0 = np.arctan2(q0[:, i1] - c1, q0[:, i0] - c0)
+        t1 = np.arctan2(q1[:, i1] - c1, q1[:, i0] - c0)
+        two_pi = 2 * math.pi
+        ang = np.where(ccw, np.where(t1 <= t0, t1 + two_pi, t1) - t0,
+                       t0 - np.where(t1 >= t0, t1 - two_pi, t1))
+        cen = q0.copy()
+        cen[:, i0], cen[:, i1] = c0, c1
+        center[arcs] = _to_machine(off, s.coord, cen)
+        ax = np.zeros((arcs.size, 3))
+        ax[:, n] = np.where(ccw, 1.0, -1.0)
+        r = off.rotation[s.coord]
+        if r:
+            cth, sth = math.cos(math.radians(r)), math.sin(math.radians(r))
+            x0, y0 = ax[:, 0].copy(), ax[:, 1].copy()
+            ax[:, 0], ax[:, 1] = cth * x0 - sth * y0, sth * x0 + cth * y0
+        axis[arcs] = ax
+        angle[arcs] = ang
+    # feeds: tool-tip length per minute, or degrees per minute for pure rotary moves
+    length = np.sqrt(np.einsum("ij,ij->i", end - start, end - start))
+    rot_len = np.linalg.norm(rot1 - rot0, axis=1)
+    if arcs.size:
+        length[arcs] = np.hypot(0.5 * (r0 + r1) * ang, q1[:, n] - q0[:, n])
+    if inverse_time:
+        dur = 60.0 / np.where(kind == RAPID, 1.0, f[rows])
+        duration = np.where(kind == RAPID, np.nan, dur)
+        fd = np.where(length > 0, length, rot_len) / dur
+    else:
+        fd = f[rows] * np.where(length > 0, u, DEG) / 60.0
+    feed = np.where(kind == RAPID, np.nan, fd)
+    # commit the state the run leaves behind
+    it.pos = list(it.pos)
+    if m:
+        it.pos = [float(x) for x in end[-1]] + [float(x) for x in rot1[-1]]
+    if any(g.any() for g in given[3:]):
+        it.uses_rotary = True
+    ns = s.copy()
+    ns.motion = int(mot[-1])
+    ns.feed = float(f[-1])
+    it.state = ns
+    return {"kind": kind.astype(np.int8), "start": start, "end": end, "center": center,
+            "axis": axis, "angle": angle, "rotary_start": rot0, "rotary_end": rot1,
+            "feed": feed, "duration": duration, "tolerance": np.full(m, s.tolerance),
+            "line": (a + rows + 1 + it.base).astype(np.int32)}
 
 
 def _ffill(v: np.ndarray, initial: float) -> np.ndarray:

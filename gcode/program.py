@@ -64,7 +64,7 @@ def parse(text: str, filename: str = "<string>", options: ParseOptions | None = 
         raise GCodeError("program text must be a string", 0, 1, filename)
     lines = text.splitlines()
     interp = Interpreter(lines, filename, opt, DIALECTS[opt.dialect])
-    _run(interp, text, len(lines), opt, streaming=False)
+    _run(interp, opt, streaming=False)
     return Program(toolpath=interp.buf.toolpath(), filename=filename, source_lines=lines,
                    events=interp.events, uses_rotary=interp.uses_rotary)
 
@@ -74,11 +74,11 @@ def _check(opt: ParseOptions, filename: str) -> None:
         raise GCodeError(f"unknown dialect '{opt.dialect}' (choose {', '.join(DIALECTS)})", 0, 1, filename)
 
 
-def _run(interp: Interpreter, text: str, n: int, opt: ParseOptions, streaming: bool) -> None:
+def _run(interp: Interpreter, opt: ParseOptions, streaming: bool) -> None:
     fast = None
     if opt.fast:
         from .fastpath import FastPath
-        fast = FastPath(text, n, interp)
+        fast = FastPath(interp.lines, interp)
     try:
         interp.run(fast, streaming)
     except RecursionError:
@@ -107,12 +107,11 @@ def parse_chunks(path, options: ParseOptions | None = None,
             chunk = list(itertools.islice(fh, chunk_lines))
             if not chunk:
                 break
-            text = "".join(chunk)
-            lines = text.splitlines()
+            lines = "".join(chunk).splitlines()
             interp.lines, interp.blocks = lines, {}
             interp.buf = SegmentBuffer()
             interp.events = []
-            _run(interp, text, len(lines), opt, streaming=True)
+            _run(interp, opt, streaming=True)
             yield Program(toolpath=interp.buf.toolpath(), filename=name, source_lines=lines,
                           events=interp.events, uses_rotary=interp.uses_rotary,
                           first_line=interp.base + 1)

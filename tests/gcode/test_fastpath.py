@@ -65,3 +65,15 @@ def test_a_bad_arc_inside_a_plain_run_reports_the_block_interpreters_error():
     lines = ["G1 F100"] + [f"X{i}" for i in range(20)] + ["G2 X30 I1"] + [f"X{i}" for i in range(20)]
     slow, fast = both("\n".join(lines))
     assert isinstance(slow, str) and slow == fast and ":22:" in slow
+
+
+def test_runs_across_classification_windows(monkeypatch):
+    from gcode import fastpath
+    monkeypatch.setattr(fastpath, "WINDOW", 16)
+    lines = ["G10 L2 P1 X2 R15", "G1 F300"] + [
+        f"G{2 + i % 2} X{2 * (i % 9) + 2} Y0 R{20 + i % 9}" if i % 11 == 5 else
+        f"G1 X{i % 9} Y{(i * 7) % 5} Z-{i % 3}" if i % 13 else "(comment line)" for i in range(300)]
+    slow, fast = both("\n".join(lines))
+    assert not isinstance(slow, str)
+    for k in FIELDS:
+        np.testing.assert_allclose(getattr(fast, k), getattr(slow, k), rtol=1e-9, atol=1e-12, err_msg=k)
