@@ -69,6 +69,20 @@ def test_gcode_program_is_compiled_then_tracked(tmp_path):
     assert doc["contour_error_text"] in ("G0 X10 Y10 Z5", "G1 X14 F1200")
 
 
+def test_plant_realism_options_degrade_tracking(traj_file, tmp_path):
+    # Friction the model lacks and coarse encoders: computed torque tracks measurably worse.
+    docs = {}
+    for label, opts in (("exact", ()), ("friction", ("--viscous", 0.5, "--coulomb", "1,1,1,0.1,0.1,0.1")),
+                        ("encoders", ("--encoder-counts", 65536))):
+        out = tmp_path / f"{label}.json"
+        assert run(traj_file, "--rate", 1000, "--report", out, "-q", *opts).exit_code == 0
+        docs[label] = json.loads(out.read_text())
+    rms = {k: max(d["joint_error_rms"]) for k, d in docs.items()}
+    assert rms["friction"] > 100 * rms["exact"]          # measured 5000x: the wrists are light
+    assert rms["encoders"] > 1.2 * rms["exact"]          # measured 1.36x at 2^16 counts per turn
+    assert docs["encoders"]["encoder_counts"] == 65536
+
+
 def test_duration_limits_the_run(traj_file, tmp_path):
     out = tmp_path / "d.json"
     assert run(traj_file, "--duration", 0.4, "--rate", 1000, "--report", out, "-q").exit_code == 0
