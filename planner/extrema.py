@@ -78,6 +78,12 @@ def stationary_times(traj: Trajectory, bounds: dict | None = None) -> np.ndarray
     return np.unique(np.concatenate(out)) if out else np.zeros(0)
 
 
+def piece_ends(traj: Trajectory, r: int) -> np.ndarray:
+    """(P, n) r-th derivative of every piece at its own end τ = T (the left limit at the next
+    breakpoint, which evaluating at the breakpoint - the next piece - does not see)."""
+    return _derivative_in_u(traj.coeffs, np.diff(traj.breaks), r).sum(axis=1)
+
+
 def _derivative_in_u(c: np.ndarray, T: np.ndarray, r: int) -> np.ndarray:
     """Coefficients in u = τ/T of the r-th time derivative of each piece: c_{i+r} (i+r)!/i! T^i."""
     K = c.shape[1]

@@ -155,16 +155,17 @@ def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | N
     at ``torque_rate`` (pass the machine's servo rate).  Samples from a file
     are checked where they are.
     """
-    from planner.extrema import stationary_times
+    from planner.extrema import piece_ends, stationary_times
 
     with_torque = torque is not None and np.any(np.isfinite(limits.torque))
     acc = _Accumulator(limits, with_torque)
     if isinstance(traj, Trajectory):
         t = np.union1d(dense_times(traj, rate), stationary_times(traj, _bounds(limits)))
+        ends = [piece_ends(traj, r) for r in range(4)]
         for s in range(0, t.size, CHUNK):
             tc = t[s:s + CHUNK]
-            acc.add(tc, traj.line_at(tc), position=traj.evaluate(tc, 0), velocity=traj.evaluate(tc, 1),
-                    acceleration=traj.evaluate(tc, 2), jerk=traj.evaluate(tc, 3))
+            values = _both_sides(traj, tc, ends)
+            acc.add(tc, traj.line_at(tc), **dict(zip(("position", "velocity", "acceleration", "jerk"), values)))
         if with_torque:
             tt = torque_times(traj, torque_rate)
             for s in range(0, tt.size, CHUNK):
@@ -183,6 +184,21 @@ def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | N
         names = traj.joint_names or tuple(f"q{j}" for j in range(traj.q.shape[1]))
         duration = float(traj.t[-1] - traj.t[0]) if traj.t.size else 0.0
     return acc.report(names, duration)
+
+
+def _both_sides(traj: Trajectory, t: np.ndarray, ends: list[np.ndarray]) -> list[np.ndarray]:
+    """q, q̇, q̈, jerk at ``t``; at a breakpoint the larger in magnitude of the two pieces' values
+    (a jerk may jump there: the piece ending at it must be checked too)."""
+    k = np.searchsorted(traj.breaks, t)
+    at = np.flatnonzero((k > 0) & (k < traj.breaks.size))
+    at = at[traj.breaks[k[at]] == t[at]]
+    out = []
+    for r in range(4):
+        v = traj.evaluate(t, r)
+        left = ends[r][k[at] - 1]
+        v[at] = np.where(np.abs(left) > np.abs(v[at]), left, v[at])
+        out.append(v)
+    return out
 
 
 def _bounds(limits: JointLimits) -> dict:

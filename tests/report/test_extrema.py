@@ -53,3 +53,18 @@ def test_pieces_far_from_their_limits_are_skipped_but_none_that_can_reach_them()
     assert some.size < every.size
     reach = every[np.abs(traj.evaluate(every, 1))[:, 0] > lim]
     assert np.isin(reach, some).all()
+
+
+def test_jerk_peak_at_the_end_of_a_piece_is_seen_though_the_next_piece_starts_lower():
+    # piece 1: q = c τ⁴ (jerk 24 c τ, 1.5 x the limit at τ = 1); piece 2 continues q, q̇, q̈ with zero jerk
+    c4 = 1.5 / 24
+    c = np.zeros((2, 5, 1))
+    c[0, 4, 0] = c4
+    c[1, :3, 0] = [c4, 4 * c4, 12 * c4 / 2]
+    limits = JointLimits(np.array([[-10.0, 10.0]]), np.array([10.0]), np.array([10.0]), np.array([1.0]),
+                         np.array([np.nan]))
+    report = verify(Trajectory(np.array([0.0, 1.0, 2.0]), c), limits, rate=7.0)
+    jerk = [v for v in report.violations if v.quantity == "jerk"]
+    assert report.peak_ratio["jerk"][0] == pytest.approx(1.5, rel=1e-12)
+    assert jerk and max(v.value for v in jerk) == pytest.approx(1.5, rel=1e-12)
+    assert not [v for v in report.violations if v.quantity != "jerk"]  # continuous in q, q̇, q̈
