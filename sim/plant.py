@@ -75,6 +75,25 @@ class Plant:
         return Plant(with_payload(model, tool_frame, payload), tool_frame, limit,
                      _per_joint(viscous, n, "viscous friction"), _per_joint(coulomb, n, "Coulomb friction"))
 
+    @staticmethod
+    def from_machine(machine, **options) -> "Plant":
+        """The plant of an ``ik.Machine``: its dynamics model, tool frame and torque limits.
+
+        ``options`` as for ``build`` (payload, viscous, coulomb).  Raises ik.MachineError
+        when the machine has no dynamics or its model's joints are not in the machine's order.
+        """
+        from ik import MachineError
+
+        dyn = machine.dynamics()
+        if dyn is None:
+            raise MachineError(f"machine {machine.name} has no dynamics (no URDF with inertias): "
+                               "nothing to simulate")
+        model, tool = dyn
+        if tuple(model.names[1:]) != tuple(machine.joint_names):
+            raise MachineError(f"machine {machine.name}: dynamics joints {tuple(model.names[1:])} are not "
+                               f"in the machine's joint order {machine.joint_names}")
+        return Plant.build(model, tool, torque_limit=machine.limits.torque, **options)
+
     @property
     def n(self) -> int:
         return self.model.nv

@@ -103,7 +103,7 @@ def command(source, machine, controller, kp, kv, bandwidth, payload_error, visco
     """
     import numpy as np
 
-    from ik import MachineError, load_machine
+    from ik import load_machine
     from nctraj.trajio import write_atomic
     from servo import make_controller
     from sim.plant import Plant
@@ -111,17 +111,13 @@ def command(source, machine, controller, kp, kv, bandwidth, payload_error, visco
     from sim.simulate import simulate
 
     m = load_machine(machine)
-    dyn = m.dynamics()
-    if dyn is None:
-        raise MachineError(f"machine {m.name} has no dynamics (no URDF with inertias): nothing to simulate")
-    model, tool = dyn
-    if tuple(model.names[1:]) != tuple(m.joint_names):
-        raise MachineError(f"machine {m.name}: dynamics joints {tuple(model.names[1:])} are not in the "
-                           f"machine's joint order {m.joint_names}")
+    try:
+        plant = Plant.from_machine(m, payload=payload_error, viscous=viscous, coulomb=coulomb)
+    except ValueError as err:
+        raise click.BadParameter(str(err)) from err
+    model, tool = m.dynamics()  # the controller's model: the machine as specified, without the payload
     traj, lines = load_reference(source, m, dialect)
     try:
-        plant = Plant.build(model, tool, payload=payload_error, torque_limit=m.limits.torque,
-                            viscous=viscous, coulomb=coulomb)
         q0 = traj.evaluate(traj.start_time)[0]
         ctrl = make_controller(controller, model, tool, q0, kp=kp, kv=kv, bandwidth=bandwidth, gamma=gamma)
     except ValueError as err:

@@ -217,3 +217,22 @@ def test_midpoint_reproduces_the_held_torque_plant():
     truth = run("rk4", 8)
     midpoint, euler = np.abs(run("midpoint") - truth).max(), np.abs(run("euler") - truth).max()
     assert midpoint < 3e-6 and euler > 20 * midpoint         # measured 1.1e-6 and 1.1e-4 rad
+
+
+def test_plant_of_a_machine_carries_its_limits_and_refuses_one_without_dynamics():
+    import ik
+
+    ur5 = ik.load_machine("ur5")
+    plant = Plant.from_machine(ur5, payload=1.0)
+    assert np.array_equal(plant.torque_limit, ur5.limits.torque)
+    nominal, _ = ur5.dynamics()
+    assert np.isclose(sum(i.mass for i in plant.model.inertias) - sum(i.mass for i in nominal.inertias), 1.0)
+
+    class NoDynamics:
+        name, joint_names = "bare", ("x",)
+
+        def dynamics(self):
+            return None
+
+    with pytest.raises(ik.MachineError, match="no dynamics"):
+        Plant.from_machine(NoDynamics())
