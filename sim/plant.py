@@ -84,14 +84,15 @@ class Plant:
         """
         from ik import MachineError
 
+        source = getattr(getattr(machine, "spec", None), "file", machine.name)
         dyn = machine.dynamics()
         if dyn is None:
-            raise MachineError(f"machine {machine.name} has no dynamics (no URDF with inertias): "
-                               "nothing to simulate")
+            raise MachineError(source, f"machine {machine.name} has no dynamics (no URDF with inertias): "
+                                       "nothing to simulate")
         model, tool = dyn
         if tuple(model.names[1:]) != tuple(machine.joint_names):
-            raise MachineError(f"machine {machine.name}: dynamics joints {tuple(model.names[1:])} are not "
-                               f"in the machine's joint order {machine.joint_names}")
+            raise MachineError(source, f"dynamics joints {tuple(model.names[1:])} are not in the "
+                                       f"machine's joint order {machine.joint_names}")
         return Plant.build(model, tool, torque_limit=machine.limits.torque, **options)
 
     @property
