@@ -1,6 +1,7 @@
 """The trajectory generators of the lecture notes (ch. 5, "Trajectory generation"), each
 returning an exact ``planner.trajectory.Trajectory`` (piecewise polynomial)."""
-from planner.interp.double_s import DoubleS, DoubleSBatch, double_s, double_s_batch, double_s_optimal
+from planner.interp.double_s import DoubleS, double_s, double_s_optimal
+from planner.interp.double_s_batch import DoubleSBatch, double_s_batch
 from planner.interp.infeasible import InfeasibleError
 from planner.interp.lfpb import LFPBVia, Trapezoid, bang_bang, lfpb, lfpb_via, trapezoid
 from planner.interp.multipoint import (DoubleSVia, MultipointCubic, double_s_via, heuristic_velocities,

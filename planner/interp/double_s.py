@@ -10,13 +10,14 @@ eq. 3.30).  q1 < q0 is planned mirrored (B&M eq. 3.31-3.33); limits are symmetri
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
 from planner.interp.infeasible import InfeasibleError
 from planner.interp.phases import phases_to_trajectory
+from planner.interp.ramps import displacement, displacement1, ramp
+from planner.interp.roots import cubic_roots, illinois, newton
 from planner.trajectory import Trajectory
 
 _KEYS = ("T", "Ta", "Tv", "Td", "Tj1", "Tj2", "vlim", "alim_a", "alim_d")
@@ -95,8 +96,8 @@ def double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, amax: floa
     if h == 0 and w0 == w1:  # identical states: no motion
         return _result(s, q0, v0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, w0, 0.0, 0.0)
     # Case 1: vlim = vmax.
-    Tj1, Ta = _ramp(vmax - w0, amax, jmax)
-    Tj2, Td = _ramp(vmax - w1, amax, jmax)
+    Tj1, Ta = ramp(vmax - w0, amax, jmax)
+    Tj2, Td = ramp(vmax - w1, amax, jmax)
     Tv = h / vmax - Ta / 2 * (1 + w0 / vmax) - Td / 2 * (1 + w1 / vmax)
     if Tv >= 0:
         return _result(s, q0, v0, Ta + Tv + Td, Ta, Tv, Td, Tj1, Tj2, vmax, jmax * Tj1, -jmax * Tj2)
@@ -121,17 +122,6 @@ def double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, amax: floa
     return _result(s, q0, v0, Ta + Td, Ta, 0.0, Td, Tj1, Tj2, vlim, alim_a, alim_d)
 
 
-def _ramp(dv: float, amax: float, jmax: float) -> tuple[float, float]:
-    """(Tj, T) of the shortest velocity change by dv >= 0 from and to zero acceleration
-    (B&M 3.19/3.21): triangular acceleration if amax is not reached, else trapezoidal."""
-    dv = max(dv, 0.0)
-    if dv * jmax < amax * amax:
-        Tj = math.sqrt(dv / jmax)
-        return Tj, 2 * Tj
-    Tj = amax / jmax
-    return Tj, Tj + dv / amax
-
-
 def _case2(a: float, h: float, w0: float, w1: float, jmax: float, tolerance: float = 0.0):
     """B&M 3.25-3.27 with acceleration bound a: (Ta, Td, Tj1, Tj2), or None if a ramp
     cannot hold a (Ta < 2 Tj or Td < 2 Tj, up to ``tolerance``) and a must be lowered."""
@@ -141,13 +131,13 @@ def _case2(a: float, h: float, w0: float, w1: float, jmax: float, tolerance: flo
     Ta = (a * a / jmax - 2 * w0 + root) / (2 * a)
     Td = (a * a / jmax - 2 * w1 + root) / (2 * a)
     if Ta < 0 or Td < 0:
-        return _one_ramp(h, w0, w1, jmax, Ta < 0)
+        return _oneramp(h, w0, w1, jmax, Ta < 0)
     if min(Ta, Td) < 2 * Tj * (1 - tolerance):
         return None
     return max(Ta, 2 * Tj), max(Td, 2 * Tj), Tj, Tj
 
 
-def _one_ramp(h: float, w0: float, w1: float, jmax: float, decelerate: bool):
+def _oneramp(h: float, w0: float, w1: float, jmax: float, decelerate: bool):
     """B&M 3.28 (only a deceleration: Ta < 0) and 3.29 (only an acceleration: Td < 0)."""
     vs = w0 + w1
     if decelerate:
@@ -179,53 +169,22 @@ def _largest_acceleration(amax: float, h: float, w0: float, w1: float, jmax: flo
     f = lambda a: ((-8 * a * a / j2 - B) * a + 4 * h) * a + C  # noqa: E731
     df = lambda a: (-32 * a * a / j2 - 2 * B) * a + 4 * h  # noqa: E731
     a_ok = math.sqrt(-2 * vm * jmax / 3) if vm < 0 else 0.0
-    edges = [amax] + sorted((c for c in _cubic_roots(B * jmax * jmax / 16, -h * jmax * jmax / 8) if 0 < c < amax),
+    edges = [amax] + sorted((c for c in cubic_roots(B * jmax * jmax / 16, -h * jmax * jmax / 8) if 0 < c < amax),
                             reverse=True) + [0.0]
     f_top = f(amax)
     for top, bottom in zip(edges[:-1], edges[1:]):
         f_bottom = f(bottom)
         if f_top < 0 <= f_bottom:  # f monotone in between: one root
-            a_ok = max(a_ok, _newton(f, df, bottom, top))
+            a_ok = max(a_ok, newton(f, df, bottom, top))
             break
         f_top = f_bottom
     if a_neg > a_ok:
-        return _one_ramp(h, w0, w1, jmax, decelerate=w0 >= w1)
+        return _oneramp(h, w0, w1, jmax, decelerate=w0 >= w1)
     state = _case2(a_ok, h, w0, w1, jmax, tolerance=1e-9) if a_ok > 0 else None
     if state is None:
         raise InfeasibleError("the double S of B&M sec. 3.4.2 finds no acceleration bound joining these "
                               "boundary velocities (the optimal profile may)")
     return state
-
-
-def _newton(f, df, lo: float, hi: float) -> float:
-    """Root of f, monotone on [lo, hi] with f(lo) >= 0 > f(hi): Newton steps kept inside
-    the bracket, bisection when a step leaves it (callers accept either side of the root)."""
-    x = 0.5 * (lo + hi)
-    for _ in range(60):
-        fx = f(x)
-        if fx >= 0:
-            lo = x
-        else:
-            hi = x
-        d = df(x)
-        step = x - fx / d if d != 0 else 0.5 * (lo + hi)
-        x_new = step if lo < step < hi else 0.5 * (lo + hi)
-        if abs(x_new - x) <= 1e-15 * x or hi - lo <= 1e-15 * hi:
-            return x_new
-        x = x_new
-    return x
-
-
-def _cubic_roots(p: float, q: float) -> list[float]:
-    """Real roots of t^3 + p t + q = 0 (Cardano; trigonometric form for three roots)."""
-    disc = (q / 2) ** 2 + (p / 3) ** 3
-    if disc >= 0:
-        r = math.sqrt(disc)
-        return [math.copysign(abs(-q / 2 + r) ** (1 / 3), -q / 2 + r) +
-                math.copysign(abs(-q / 2 - r) ** (1 / 3), -q / 2 - r)]
-    m = 2 * math.sqrt(-p / 3)
-    phi = math.acos(max(-1.0, min(1.0, 3 * q / (p * m))))
-    return [m * math.cos((phi - 2 * math.pi * k) / 3) for k in range(3)]
 
 
 def double_s_optimal(q0: float, q1: float, v0: float, v1: float, vmax: float, amax: float,
@@ -234,7 +193,7 @@ def double_s_optimal(q0: float, q1: float, v0: float, v1: float, vmax: float, am
 
     With zero boundary accelerations the minimum-time profile is a velocity change
     v0 -> vp, a cruise at vp (only at vp = +-vmax) and a change vp -> v1, each change the
-    shortest one (``_ramp``; B&M 3.19/3.21 with vp for vmax).  Unlike the book's algorithm
+    shortest one (``ramps.ramp``; B&M 3.19/3.21 with vp for vmax).  Unlike the book's algorithm
     vp may lie above, below or beyond both boundary velocities (overshooting the end
     point and coming back).  The peak velocity vp solving the displacement
     D(vp) = (v0 + vp)/2 T1 + (vp + v1)/2 T2 = h is the root nearest the boundary
@@ -251,8 +210,8 @@ def double_s_optimal(q0: float, q1: float, v0: float, v1: float, vmax: float, am
         vp, Tv = _peak_velocity(h, v0, v1, vmax, amax, jmax, side)
         if vp is None:
             continue
-        Tj1, Ta = _ramp(abs(vp - v0), amax, jmax)
-        Tj2, Td = _ramp(abs(v1 - vp), amax, jmax)
+        Tj1, Ta = ramp(abs(vp - v0), amax, jmax)
+        Tj2, Td = ramp(abs(v1 - vp), amax, jmax)
         T = Ta + Tv + Td
         if best is None or T < best[0]:
             best = (T, Ta, Tv, Td, Tj1, Tj2, vp, math.copysign(jmax * Tj1, vp - v0),
@@ -265,16 +224,6 @@ def double_s_optimal(q0: float, q1: float, v0: float, v1: float, vmax: float, am
 _GRID = np.linspace(0.0, 1.0, 49) ** 2
 
 
-def _displacement(vp, v0: float, v1: float, amax: float, jmax: float):
-    """D(vp): distance covered by the shortest changes v0 -> vp -> v1 (vectorised in vp)."""
-    return (v0 + vp) / 2 * _ramps(np.abs(vp - v0), amax, jmax)[1] + (vp + v1) / 2 * _ramps(np.abs(v1 - vp), amax, jmax)[1]
-
-
-def _displacement1(vp: float, v0: float, v1: float, amax: float, jmax: float) -> float:
-    """Scalar D(vp)."""
-    return (v0 + vp) / 2 * _ramp(abs(vp - v0), amax, jmax)[1] + (vp + v1) / 2 * _ramp(abs(v1 - vp), amax, jmax)[1]
-
-
 def _peak_velocity(h, v0, v1, vmax, amax, jmax, side):
     """Peak velocity vp on one side (above both boundary velocities for side = +1, below
     for -1) nearest to them with D(vp) = h, and the cruise time (non-zero only at +-vmax).
@@ -282,7 +231,7 @@ def _peak_velocity(h, v0, v1, vmax, amax, jmax, side):
     start = max(v0, v1) if side > 0 else min(v0, v1)
     end = side * vmax
     vps = start + (end - start) * _GRID
-    F = _displacement(vps, v0, v1, amax, jmax) - h
+    F = displacement(vps, v0, v1, amax, jmax) - h
     if F[0] == 0:
         return start, 0.0
     cross = np.flatnonzero(F[1:] * F[0] <= 0)
@@ -291,169 +240,5 @@ def _peak_velocity(h, v0, v1, vmax, amax, jmax, side):
             return end, -F[-1] / end
         return None, 0.0
     i = int(cross[0])
-    f = lambda v: _displacement1(v, v0, v1, amax, jmax) - h  # noqa: E731
-    return _illinois(f, float(vps[i]), float(vps[i + 1]), float(F[i]), float(F[i + 1])), 0.0
-
-
-def _illinois(f, a: float, b: float, fa: float, fb: float) -> float:
-    """Root of f in [a, b] with f(a) f(b) <= 0 (regula falsi, Illinois variant)."""
-    if fa == 0:
-        return a
-    if fb == 0:
-        return b
-    side, c = 0, b
-    for _ in range(100):
-        c = (a * fb - b * fa) / (fb - fa)
-        fc = f(c)
-        if fc == 0 or abs(b - a) <= 4e-16 * max(abs(a), abs(b)):
-            return c
-        if fc * fb > 0:
-            b, fb = c, fc
-            if side == -1:
-                fa /= 2
-            side = -1
-        else:
-            a, fa = c, fc
-            if side == 1:
-                fb /= 2
-            side = 1
-    return c
-
-
-@dataclass(frozen=True)
-class DoubleSBatch:
-    """Many double S profiles at once, struct of arrays (each field (N,), as in DoubleS)."""
-
-    T: np.ndarray
-    Ta: np.ndarray
-    Tv: np.ndarray
-    Td: np.ndarray
-    Tj1: np.ndarray
-    Tj2: np.ndarray
-    vlim: np.ndarray
-    alim_a: np.ndarray
-    alim_d: np.ndarray
-    q0: np.ndarray
-    v0: np.ndarray
-
-    def __len__(self) -> int:
-        return self.T.size
-
-    def profile(self, i: int) -> DoubleS:
-        return DoubleS(*(float(getattr(self, k)[i]) for k in DoubleS._fields))
-
-
-def double_s_batch(q0, q1, v0, v1, vmax, amax, jmax) -> DoubleSBatch:
-    """``double_s`` (exact amax reduction) for arrays of segments, vectorised with numpy;
-    the segments needing the amax reduction (rare) go through the scalar code.  Raises
-    ``InfeasibleError`` naming the first segment the book's algorithm cannot plan."""
-    q0, q1, v0, v1, vmax, amax, jmax = (a.astype(float) for a in np.broadcast_arrays(
-        *(np.atleast_1d(np.asarray(x, float)) for x in (q0, q1, v0, v1, vmax, amax, jmax))))
-    s = np.where(q1 >= q0, 1.0, -1.0)
-    h, w0, w1 = s * (q1 - q0), s * v0, s * v1
-    bad = ~((vmax > 0) & (amax > 0) & (jmax > 0)) | (np.maximum(abs(v0), abs(v1)) > vmax * (1 + 1e-9))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tjs = np.minimum(np.sqrt(abs(w1 - w0) / jmax), amax / jmax)
-        need = np.where(tjs < amax / jmax, tjs, 0.5 * (tjs + abs(w1 - w0) / amax))
-        bad |= (w0 + w1 > 0) & (h / (w0 + w1) < need * (1 - 1e-12))
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            try:
-                double_s(q0[i], q1[i], v0[i], v1[i], vmax[i], amax[i], jmax[i])
-            except InfeasibleError as e:
-                raise InfeasibleError(f"segment {i}: {e}") from None
-        # case 1: vmax reached
-        tj1, ta = _ramps(vmax - w0, amax, jmax)
-        tj2, td = _ramps(vmax - w1, amax, jmax)
-        tv = h / vmax - ta / 2 * (1 + w0 / vmax) - td / 2 * (1 + w1 / vmax)
-        vlim = vmax.copy()
-        # case 2 at amax: vmax not reached
-        c2 = tv < 0
-        tj = amax / jmax
-        disc = amax ** 4 / jmax ** 2 + 2 * (w0 ** 2 + w1 ** 2) + amax * (4 * h - 2 * amax / jmax * (w0 + w1))
-        root = np.sqrt(np.maximum(disc, 0.0))
-        ta2 = (amax ** 2 / jmax - 2 * w0 + root) / (2 * amax)
-        td2 = (amax ** 2 / jmax - 2 * w1 + root) / (2 * amax)
-        fits = c2 & (ta2 >= 2 * tj) & (td2 >= 2 * tj)
-        ta, td = np.where(fits, ta2, ta), np.where(fits, td2, td)
-        tj1, tj2 = np.where(fits, tj, tj1), np.where(fits, tj, tj2)
-        tv = np.where(c2, 0.0, tv)
-        vlim = np.where(fits, w0 + (ta2 - tj) * amax, vlim)
-        still = (h == 0) & (w0 == w1)  # identical states: no motion
-        reduce = np.flatnonzero(c2 & ~fits & ~still)
-        if reduce.size:
-            r = _largest_acceleration_batch(amax[reduce], h[reduce], w0[reduce], w1[reduce], jmax[reduce])
-            ta[reduce], td[reduce], tj1[reduce], tj2[reduce] = r
-            vlim[reduce] = np.where(r[0] == 0, w0[reduce], w0[reduce] + (r[0] - r[2]) * jmax[reduce] * r[2])
-        ta[still] = td[still] = tj1[still] = tj2[still] = tv[still] = 0.0
-        vlim[still] = w0[still]
-    return DoubleSBatch(ta + tv + td, ta, tv, td, tj1, tj2, s * vlim, s * jmax * tj1, -s * jmax * tj2, q0, v0)
-
-
-def _largest_acceleration_batch(amax, h, w0, w1, jmax):
-    """Vectorised ``_largest_acceleration`` (same regions; the quartic's root by bisection
-    on its monotone interval).  Returns (Ta, Td, Tj1, Tj2) arrays."""
-    vm, vo = np.maximum(w0, w1), np.minimum(w0, w1)
-    c2, c1, c0 = (vm - vo) / jmax, 2 * h, vo * vo - vm * vm
-    a_g = 2 * -c0 / (c1 + np.sqrt(np.maximum(c1 * c1 - 4 * c2 * c0, 0.0)))
-    a_neg = np.where((vm > 0) & (vm * vm > vo * vo),
-                     np.minimum(np.minimum(a_g, np.sqrt(np.maximum(2 * vm * jmax, 0.0))), amax), 0.0)
-    B, C = (2 * (w0 + w1) + 12 * vm) / jmax, 2 * (w0 * w0 + w1 * w1) - 4 * vm * vm
-    j2 = jmax * jmax
-
-    def f(a):
-        return ((-8 * a * a / j2[:, None] - B[:, None]) * a + 4 * h[:, None]) * a + C[:, None]
-
-    # critical points of f: roots of t^3 + p t + q (Cardano / trigonometric)
-    p, q = B * j2 / 16, -h * j2 / 8
-    disc = (q / 2) ** 2 + (p / 3) ** 3
-    r = np.sqrt(np.maximum(disc, 0.0))
-    one = np.cbrt(-q / 2 + r) + np.cbrt(-q / 2 - r)
-    m = 2 * np.sqrt(np.maximum(-p / 3, 0.0))
-    phi = np.arccos(np.clip(3 * q / np.where(p * m == 0, 1.0, p * m), -1.0, 1.0))
-    three = m[:, None] * np.cos((phi[:, None] - 2 * np.pi * np.arange(3)) / 3)
-    crit = np.where((disc >= 0)[:, None], np.stack([one, one, one], 1), three)
-    crit = np.where((crit > 0) & (crit < amax[:, None]), crit, amax[:, None])
-    edges = np.concatenate([amax[:, None], -np.sort(-crit, axis=1), np.zeros((amax.size, 1))], axis=1)
-    fe = f(edges)
-    hit = fe[:, 1:] >= 0
-    found = hit.any(axis=1)
-    k = np.argmax(hit, axis=1) + 1
-    rows = np.arange(amax.size)
-    lo, hi = edges[rows, k], edges[rows, k - 1]
-    for _ in range(64):  # f(lo) >= 0 > f(hi)
-        mid = 0.5 * (lo + hi)
-        up = f(mid[:, None])[:, 0] >= 0
-        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
-    a_ok = np.maximum(np.where(vm < 0, np.sqrt(np.maximum(-2 * vm * jmax / 3, 0.0)), 0.0), np.where(found, lo, 0.0))
-    neg = a_neg > a_ok
-    if np.any(~neg & (a_ok <= 0)):
-        raise InfeasibleError("the double S of B&M sec. 3.4.2 finds no acceleration bound joining these "
-                              "boundary velocities (the optimal profile may)")
-    # case 2 at a_ok
-    a = np.where(neg, 1.0, a_ok)
-    tj = a / jmax
-    disc2 = a ** 4 / j2 + 2 * (w0 ** 2 + w1 ** 2) + a * (4 * h - 2 * a / jmax * (w0 + w1))
-    root = np.sqrt(np.maximum(disc2, 0.0))
-    ta = np.maximum((a * a / jmax - 2 * w0 + root) / (2 * a), 2 * tj)
-    td = np.maximum((a * a / jmax - 2 * w1 + root) / (2 * a), 2 * tj)
-    # one ramp (B&M 3.28 / 3.29)
-    vs = w0 + w1
-    dec = w0 >= w1
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_one = 2 * h / vs
-        tj_one = (jmax * h - np.sqrt(np.maximum(jmax * (jmax * h * h + np.where(dec, 1, -1) * vs * vs * (w1 - w0)), 0.0))) \
-            / (jmax * vs)
-    ta = np.where(neg, np.where(dec, 0.0, t_one), ta)
-    td = np.where(neg, np.where(dec, t_one, 0.0), td)
-    tj1 = np.where(neg, np.where(dec, 0.0, tj_one), tj)
-    tj2 = np.where(neg, np.where(dec, tj_one, 0.0), tj)
-    return ta, td, tj1, tj2
-
-
-def _ramps(dv, amax, jmax):
-    """Vectorised ``_ramp``."""
-    dv = np.maximum(dv, 0.0)
-    tri = dv * jmax < amax * amax
-    tj = np.where(tri, np.sqrt(dv / jmax), amax / jmax)
-    return tj, np.where(tri, 2 * tj, tj + dv / amax)
+    f = lambda v: displacement1(v, v0, v1, amax, jmax) - h  # noqa: E731
+    return illinois(f, float(vps[i]), float(vps[i + 1]), float(F[i]), float(F[i + 1])), 0.0

@@ -13,7 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.interp.double_s import DoubleS, _displacement, _illinois, _ramp, _ramps, double_s, double_s_optimal
+from planner.interp.double_s import DoubleS, double_s, double_s_optimal
+from planner.interp.ramps import displacement, ramp, ramps
+from planner.interp.roots import illinois
 from planner.interp.infeasible import InfeasibleError
 from planner.interp.lfpb import lfpb, trapezoid
 from planner.interp.phases import stack
@@ -99,10 +101,10 @@ _SCAN = np.concatenate([np.geomspace(1e-12, 0.05, 60), np.linspace(0.05, 1.0, 80
 def _family(vc, h, v0, v1, amax, jmax):
     """Durations of the double S v0 -> vc, cruise at vc, vc -> v1 covering h (vectorised);
     nan where the cruise time would be negative."""
-    ramps = [_ramps(dv, amax, jmax)[1] for dv in (np.abs(vc - v0), np.abs(v1 - vc))]
-    Tv = (h - _displacement(vc, v0, v1, amax, jmax)) / vc
-    Tv = np.where(Tv > -1e-12 * (1 + ramps[0] + ramps[1]), np.maximum(Tv, 0.0), np.nan)  # rounding
-    return ramps[0] + ramps[1] + Tv
+    t1, t2 = (ramps(dv, amax, jmax)[1] for dv in (np.abs(vc - v0), np.abs(v1 - vc)))
+    Tv = (h - displacement(vc, v0, v1, amax, jmax)) / vc
+    Tv = np.where(Tv > -1e-12 * (1 + t1 + t2), np.maximum(Tv, 0.0), np.nan)  # rounding
+    return t1 + t2 + Tv
 
 
 def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, amax: float,
@@ -114,7 +116,7 @@ def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, am
     ``fastest``: the peak velocity of the joint's minimum-time profile, if known."""
     h = q1 - q0
     vc = None
-    t0, t1 = _ramp(abs(v0), amax, jmax)[1], _ramp(abs(v1), amax, jmax)[1]
+    t0, t1 = ramp(abs(v0), amax, jmax)[1], ramp(abs(v1), amax, jmax)[1]
     left = h - (v0 * t0 + v1 * t1) / 2  # what ramps through zero velocity leave to cruise
     if abs(left) <= 1e-12 * (1 + abs(h) + vmax * T) and T >= t0 + t1:
         vc = 0.0  # stop, wait, leave
@@ -126,8 +128,8 @@ def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, am
     if vc is None:
         raise BlockedDuration(f"no double S within the limits joins the boundary states in exactly {T:g} s",
                               _next_duration(h, v0, v1, vmax, amax, jmax, T))
-    Tj1, Ta = _ramp(abs(vc - v0), amax, jmax)
-    Tj2, Td = _ramp(abs(v1 - vc), amax, jmax)
+    Tj1, Ta = ramp(abs(vc - v0), amax, jmax)
+    Tj2, Td = ramp(abs(v1 - vc), amax, jmax)
     return DoubleS(T, Ta, max(T - Ta - Td, 0.0), Td, Tj1, Tj2, vc, math.copysign(jmax * Tj1, vc - v0),
                    math.copysign(jmax * Tj2, v1 - vc), q0, v0)
 
@@ -149,14 +151,14 @@ def _cruise_velocity(h, v0, v1, vmax, amax, jmax, T, fastest, slow) -> float | N
         if brackets.size:
             i = int(brackets[-1])
             g = lambda x: _duration(x, h, v0, v1, amax, jmax) - T  # noqa: E731
-            return _illinois(g, float(vc[i]), float(vc[i + 1]), float(f[i]), float(f[i + 1]))
+            return illinois(g, float(vc[i]), float(vc[i + 1]), float(f[i]), float(f[i + 1]))
     return None
 
 
 def _duration(vc: float, h: float, v0: float, v1: float, amax: float, jmax: float) -> float:
     """Scalar ``_family``."""
-    _, t1 = _ramp(abs(vc - v0), amax, jmax)
-    _, t2 = _ramp(abs(v1 - vc), amax, jmax)
+    _, t1 = ramp(abs(vc - v0), amax, jmax)
+    _, t2 = ramp(abs(v1 - vc), amax, jmax)
     tv = (h - (v0 + vc) / 2 * t1 - (vc + v1) / 2 * t2) / vc
     if tv <= -1e-12 * (1 + t1 + t2):
         return math.nan

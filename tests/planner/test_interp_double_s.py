@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from planner.interp.double_s import double_s, double_s_batch, double_s_optimal
+from planner.interp.double_s import double_s, double_s_optimal
+from planner.interp.double_s_batch import double_s_batch
 from planner.interp.infeasible import InfeasibleError
 
 SETTINGS = settings(max_examples=60, deadline=None)

@@ -2,7 +2,7 @@
 quintic composites, double S through via points."""
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import given, settings, strategies as st
 from scipy.interpolate import CubicSpline
 
 from planner.interp.infeasible import InfeasibleError
