@@ -86,9 +86,9 @@ def pygcode_run(text):
 def bench(name: str, text: str) -> None:
     n = text.count("\n")
     r_ours = rate(ours, text, n)
-    r_gp = rate(gcodeparser_run, text, n, repeats=1)
+    r_gp = rate(gcodeparser_run, text, n)
     head = "".join(text.splitlines(keepends=True)[:PYGCODE_LINES])
-    r_pg = rate(pygcode_run, head, PYGCODE_LINES, repeats=1)
+    r_pg = rate(pygcode_run, head, PYGCODE_LINES, repeats=2)
     print(f"{name} ({n} lines)")
     print(f"  gcode.parse   {r_ours:12,.0f} lines/s")
     print(f"  gcodeparser   {r_gp:12,.0f} lines/s   ratio {r_ours / r_gp:6.1f}x")
