@@ -76,7 +76,7 @@ def _joint_envelopes(traj: Trajectory, limits, torque=None, torque_rate: float =
     n = traj.n_joints
     lim = {"velocity": limits.velocity, "acceleration": limits.acceleration, "jerk": limits.jerk}
     env = {q: _Envelopes(t0, t1, n) for q in lim}
-    t = dense_times(traj)
+    t = dense_times(traj, torque_rate)  # the servo rate: the plots' envelopes need no more
     for s in range(0, t.size, CHUNK):
         tc = t[s:s + CHUNK]
         for order, q in enumerate(("velocity", "acceleration", "jerk"), start=1):

@@ -71,6 +71,11 @@ def violation_value(v: Violation) -> tuple[str, str]:
     return f"{v.value:+.4g}{UNITS[v.quantity]}", f"{v.limit:.4g}"
 
 
+def length_text(x: float) -> str:
+    """A length in m as mm, or µm when below a tenth of a millimetre."""
+    return f"{1e6 * x:.3g} µm" if abs(x) < 1e-4 else f"{1e3 * x:.4g} mm"
+
+
 def summary_lines(report: Report, source_lines=None) -> list[tuple[str, str]]:
     """The summary facts as (key, value) rows, shared by the text and HTML reports."""
     rows = []
@@ -88,9 +93,9 @@ def summary_lines(report: Report, source_lines=None) -> list[tuple[str, str]]:
         if path.worst_line:
             i = int(np.flatnonzero(path.lines.line == path.worst_line)[0])
             text = source_line(source_lines, path.worst_line)
-            rows.append(("path", f"max deviation {1e3 * path.max_deviation:.4f} mm on line {path.worst_line}"
+            rows.append(("path", f"max deviation {length_text(path.max_deviation)} on line {path.worst_line}"
                                  + (f": {text}" if text else "")
-                                 + f" (tolerance {1e3 * path.lines.tolerance[i]:.4f} mm)"))
+                                 + f" (tolerance {length_text(path.lines.tolerance[i])})"))
     if report.stock is not None:
         hits = sum(v.quantity == "collision" for v in report.violations)
         rows.append(("stock", f"{report.stock}: " + (f"{hits} rapid(s) through material" if hits
@@ -148,8 +153,8 @@ def _worst_lines(path, source_lines) -> list[str]:
     ratio = np.where(cutting, L.deviation / L.tolerance, -1.0)
     order = [i for i in np.argsort(-ratio)[:WORST_LINES] if ratio[i] > 0.01]
     if order:
-        out += ["", "worst path deviation (mm, tolerance)"]
-        out += [f"  line {L.line[i]:>6}  {1e3 * L.deviation[i]:9.4f}  ({1e3 * L.tolerance[i]:.4f})  "
+        out += ["", "worst path deviation (tolerance)"]
+        out += [f"  line {L.line[i]:>6}  {length_text(L.deviation[i]):>10}  ({length_text(L.tolerance[i])})  "
                 f"{source_line(source_lines, int(L.line[i]))}" for i in order]
     slow = [i for i in np.argsort(-L.time_below_feed)[:WORST_LINES] if L.time_below_feed[i] > 0]
     if slow:

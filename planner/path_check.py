@@ -33,6 +33,12 @@ LOOKAHEAD_RUNS = 64
 #: Samples per chunk of forward kinematics.
 CHUNK = 50_000
 TOOL = "tool"
+#: Without G-code lines on the samples every programmed row is a candidate: up to this many rows.
+MAX_UNLINED_ROWS = 4096
+
+
+class PathCheckError(ValueError):
+    """The trajectory cannot be matched to the program; the message says why."""
 
 
 @dataclass(frozen=True)
@@ -260,8 +266,11 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
     """Segment of each sample (nearest among its line's rows, else nearest candidate) and its
     distance from the programmed path (nearest candidate)."""
     geometry = geometry or SegmentGeometry(tp)
-    if not np.isin(line, tp.line).any() and len(tp) <= 4096:
-        lo, hi = np.zeros(line.size, np.int64), np.full(line.size, len(tp))  # no lines at all: every row
+    if line.size and not np.isin(line, tp.line).any():  # no G-code lines on the samples: every row
+        if len(tp) > MAX_UNLINED_ROWS:
+            raise PathCheckError(f"the trajectory carries no G-code line numbers of this program (a `line` column), "
+                                 f"needed to follow a program of {len(tp)} segments (at most {MAX_UNLINED_ROWS} without)")
+        lo, hi = np.zeros(line.size, np.int64), np.full(line.size, len(tp))
     else:
         lo, hi = candidate_ranges(tp.line, line)
     deviation = np.full(line.size, np.inf)

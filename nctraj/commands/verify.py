@@ -63,7 +63,13 @@ def command(trajectory, machine, program, dialect, stock_path, report_path, html
 
         prog = gcode.parse_file(program, gcode.ParseOptions(dialect=dialect))
         lines = prog.source_lines
-        report = check_program(report, traj, m, prog.toolpath, load_stock(m, stock_path))
+        from planner.path_check import PathCheckError
+
+        try:
+            report = check_program(report, traj, m, prog.toolpath, load_stock(m, stock_path))
+        except PathCheckError as err:
+            click.echo(f"error: {trajectory}: {err}", err=True)
+            sys.exit(1)
     header = [("trajectory", str(trajectory)), ("machine", m.name)] + ([("program", str(program))] if program else [])
     write_outputs(report, traj, m, lines, header, report_path, html_path,
                   {"trajectory": str(trajectory), "machine": m.name, "program": program})

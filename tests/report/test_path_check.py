@@ -120,3 +120,9 @@ def test_trajectory_along_a_circle_off_by_half_a_millimetre(make_toolpath):
     # tool speed at 10.5 mm radius is 5 % over the programmed 5 mm/s
     assert check.lines.speed_max[check.lines.line == 2][0] == pytest.approx(0.005 * ro / r, rel=1e-6)
     assert any(v.quantity == "feed" and v.line == 2 for v in check.violations)
+
+
+def test_samples_without_lines_are_matched_against_every_row(make_toolpath):
+    tp = make_toolpath([(LINEAR, [0, 0, 0], [0.01, 0, 0], 0.01, 2), (LINEAR, [0.01, 0, 0], [0.01, 0.01, 0], 0.01, 3)])
+    traj = polyline([0, 0.5, 1.2, 1.7], [[0, 0, 0], [0.005, 0, 0], [0.01, 0.005, 0], [0.01, 0.01, 0]], [0, 0, 0])
+    assert check_path(traj, MILL, tp).max_deviation == pytest.approx(2.5e-3, rel=1e-6)
