@@ -76,7 +76,10 @@ def test_infeasible_boundary_velocities_are_reported():
 
 limits = st.tuples(st.floats(0.5, 10), st.floats(0.5, 10), st.floats(0.5, 50))
 _f = lambda lo, hi: st.floats(lo, hi).map(lambda x: round(x, 9))  # noqa: E731  (values on a 1e-9 grid: no 1e-300 motions)
-boundary = st.tuples(_f(-5, 5), _f(-5, 5), _f(-1, 1), _f(-1, 1),
+# boundary velocities as fractions of vmax on a 1e-5 grid: below ~1e-7 m/s ruckig's own
+# thresholds make its durations inexact (e.g. v1 = 1e-7 from rest: 0.1 % off the closed form)
+_v = st.floats(-1, 1).map(lambda x: round(x, 5))
+boundary = st.tuples(_f(-5, 5), _f(-5, 5), _v, _v,
                      st.sampled_from([0.0, 1.0]))
 
 
@@ -164,3 +167,14 @@ def test_exact_amax_reduction_is_the_limit_of_the_books_loop(b, lim):
     fine = double_s(*row, gamma=0.999)
     assert exact.T <= fine.T * (1 + 1e-12)
     assert fine.T <= exact.T * (1 + 3e-3)  # a within 0.1 % of the limit
+
+
+@pytest.mark.parametrize("eps", [1e-13, 1e-7, 1e-3])
+def test_optimal_micro_motion_closed_form(eps):
+    # From rest to v1 = eps with no displacement (amax not reached): dip to -eps/phi, then
+    # up to eps; D = 0 gives k^(3/2) = (1 - k) sqrt(1 + k), k = 1/phi, so
+    # T = 2 sqrt(eps/j) (phi^(-1/2) + phi^(1/2)).  ruckig is 0.1 % off here at eps = 1e-7.
+    phi, j = (1 + 5 ** 0.5) / 2, 8.0
+    p = double_s_optimal(0, 0, 0, eps, 1, 1, j)
+    assert p.T == pytest.approx(2 * (eps / j) ** 0.5 * (phi ** -0.5 + phi ** 0.5), rel=1e-9)
+    assert p.vlim == pytest.approx(-eps / phi, rel=1e-6)
