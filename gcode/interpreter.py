@@ -203,7 +203,7 @@ class Interpreter(ControlRunner, NonModal, Motion):
         allowed = self.d.g_codes
         for code, col in gcodes:
             if code in self.d.event_g_codes:
-                self._event(0, code_name("G", code), None, "", pending=True, col=col)
+                self._event(0, code_name("G", code), None, "", pending=True)
                 continue
             group = G_GROUPS.get(code)
             if group is None:
@@ -245,7 +245,7 @@ class Interpreter(ControlRunner, NonModal, Motion):
             groups.setdefault(group, []).append((m * 10, col))
         return groups
 
-    def _event(self, line, code, value, text, pending=False, col=1):
+    def _event(self, line, code, value, text, pending=False):
         seg = len(self.buf) + (len(self.pending) if pending else 0)
         ev = Event(line or self._line, code, value, text, seg)
         (self.pending_events if pending else self.events).append(ev)
@@ -420,5 +420,3 @@ class Interpreter(ControlRunner, NonModal, Motion):
         if letter not in words:
             raise LineError(message, col)
         return words[letter][0]
-
-    # ------------------------------------------------------------------ motion
