@@ -75,9 +75,14 @@ def test_quintic_composite_is_acceleration_continuous(check, rows):
 
 @SETTINGS
 @given(st.lists(_f(-5, 5), min_size=2, max_size=6), _f(0.5, 5), _f(0.5, 10),
-       _f(1, 50), st.booleans())
-def test_double_s_via_points(check, q, vmax, amax, jmax, optimal):
-    r = double_s_via(q, vmax, amax, jmax, optimal=optimal)
+       _f(1, 50), st.booleans(), _f(-1, 1), _f(-1, 1))
+def test_double_s_via_points(check, q, vmax, amax, jmax, optimal, f0, f1):
+    try:
+        r = double_s_via(q, vmax, amax, jmax, v0=f0 * vmax, v1=f1 * vmax, optimal=optimal)
+    except InfeasibleError as e:  # only the fixed end velocities can make it so
+        assert not optimal and ("segment 0" in str(e) or f"segment {len(q) - 2}" in str(e))
+        return
+    assert r.velocities[0] == f0 * vmax and r.velocities[-1] == f1 * vmax
     tr = r.trajectory()
     np.testing.assert_allclose(tr.evaluate(r.times).ravel(), q, atol=1e-8 * (1 + np.abs(q).max()))
     np.testing.assert_allclose(tr.evaluate(r.times, 1).ravel(), r.velocities, atol=1e-8 * (1 + vmax))
@@ -96,3 +101,10 @@ def test_double_s_via_points_keeps_moving_through_monotone_points():
     assert r.times[-1] < stop.times[-1]
     with pytest.raises(InfeasibleError, match="segment 0"):
         double_s_via([0, 0.01, 2], 2, 4, 20, velocities=[2])
+
+
+def test_quintic_composite_with_assigned_velocities_and_accelerations():
+    t, q = [0, 1, 3], [0, 2, 1]
+    tr = quintic_composite(t, q, velocities=[1.5], accelerations=[-2.0], v0=0.5, a1=1.0)
+    np.testing.assert_allclose(tr.evaluate(t, 1).ravel(), [0.5, 1.5, 0.0], atol=1e-12)
+    np.testing.assert_allclose(tr.evaluate(t, 2).ravel(), [0.0, -2.0, 1.0], atol=1e-12)

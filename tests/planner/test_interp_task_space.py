@@ -2,7 +2,7 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 from planner.interp.infeasible import InfeasibleError
 from planner.interp.point_to_point import cubic
@@ -101,3 +101,21 @@ def test_frenet_frame_of_the_twisted_cubic():
 def test_frenet_frame_is_undefined_on_a_straight_line():
     with pytest.raises(InfeasibleError, match="straight"):
         se3_frenet(cubic(np.zeros(3), np.ones(3), 1.0)).pose([0.5])
+
+
+@SETTINGS
+@given(vec, vec, vec, vec, st.floats(0.5, 3))
+def test_frenet_frame_properties_on_random_cubics(p0, p1, v0, v1, T):
+    p = cubic(p0, p1 * 3, T, v0 * 3, v1 * 3)
+    t = np.linspace(0.1 * T, 0.9 * T, 5)
+    d1, d2 = p.evaluate(t, 1), p.evaluate(t, 2)
+    cross = np.cross(d1, d2)
+    assume(np.all(np.linalg.norm(d1, axis=1) > 1e-3) and
+           np.all(np.linalg.norm(cross, axis=1) > 1e-3 * np.linalg.norm(d1, axis=1) ** 3))
+    g = se3_frenet(p).pose(t)
+    R = g[:, :3, :3]
+    np.testing.assert_allclose(R.transpose(0, 2, 1) @ R, np.broadcast_to(np.eye(3), R.shape), atol=1e-9)
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-9)
+    np.testing.assert_allclose(R[:, :, 0], d1 / np.linalg.norm(d1, axis=1)[:, None], atol=1e-12)  # T along p_dot
+    assert np.all(np.einsum("ki,ki->k", R[:, :, 1], d2) > 0)  # N . p_ddot = kappa |p_dot|^2: towards the bending
+    np.testing.assert_allclose(g[:, :3, 3], p.evaluate(t), atol=1e-12)
