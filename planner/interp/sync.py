@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -34,11 +35,16 @@ class BlockedDuration(InfeasibleError):
 
 @dataclass(frozen=True)
 class Synchronized:
-    """The common duration T, each joint's profile and their stacked trajectory."""
+    """The common duration T and each joint's profile (a DoubleS, or the LFPB's
+    Trajectory); ``trajectory`` stacks them, computed on first use."""
 
     T: float
     profiles: tuple
-    trajectory: Trajectory
+    names: tuple | None = None
+
+    @cached_property
+    def trajectory(self) -> Trajectory:
+        return stack([p if isinstance(p, Trajectory) else p.trajectory() for p in self.profiles], self.names)
 
 
 def _per_joint(*arrays):
@@ -54,9 +60,9 @@ def synchronize_lfpb(q0, q1, vmax, amax, names=None) -> Synchronized:
     T = max(trapezoid(a, b, v, acc).T for a, b, v, acc in zip(q0, q1, vmax, amax))
     if T == 0:  # no joint moves
         parts = tuple(Trajectory(np.array([0.0, 0.0]), np.array([[a]])) for a in q0)
-        return Synchronized(0.0, parts, stack(list(parts), names))
+        return Synchronized(0.0, parts, names)
     parts = tuple(lfpb(a, b, T, acc) for a, b, acc in zip(q0, q1, amax))
-    return Synchronized(T, parts, stack(list(parts), names))
+    return Synchronized(T, parts, names)
 
 
 def synchronize_double_s(q0, q1, v0, v1, vmax, amax, jmax, optimal: bool = False, names=None) -> Synchronized:
@@ -82,8 +88,7 @@ def synchronize_double_s(q0, q1, v0, v1, vmax, amax, jmax, optimal: bool = False
             T = e.next_duration
     else:
         raise InfeasibleError("no common duration found for the joints")
-    trajs = [p.trajectory() for p in profiles]
-    return Synchronized(T, tuple(profiles), stack(trajs, names))
+    return Synchronized(T, tuple(profiles), names)
 
 
 def _stretch_joint(j, *args):
