@@ -90,3 +90,9 @@ def test_offsets_scale_with_units_when_set(run):
 def test_polar_coordinates(run):
     e = ends(run, "G0 @10 ^90", "G91 G0 ^-90")
     np.testing.assert_allclose(e, [[0, 10, 0], [10, 0, 0]], atol=1e-12)
+
+
+def test_g43_without_a_tool_table_is_a_zero_offset_and_says_so(run):
+    prog = run("T1 M6", "G43 H1", "G0 Z0")
+    np.testing.assert_allclose(prog.toolpath.end[0], [0, 0, 0])
+    assert ("G43", 1.0) in [(e.code, e.value) for e in prog.events]

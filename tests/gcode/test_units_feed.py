@@ -113,3 +113,7 @@ def test_inch_program_equals_metric_twin(lines):
     np.testing.assert_allclose(inch.angle, mm.angle, rtol=1e-9, atol=1e-9)
     np.testing.assert_array_equal(inch.kind, mm.kind)
     np.testing.assert_allclose(inch.duration, mm.duration)
+
+
+def test_initial_units_option(run):
+    assert run("G0 X1", units="inch").toolpath.end[0][0] == pytest.approx(0.0254)
