@@ -115,10 +115,7 @@ def double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, amax: floa
             state = _largest_acceleration(amax, h, w0, w1, jmax)
     Ta, Td, Tj1, Tj2 = state
     alim_a, alim_d = jmax * Tj1, -jmax * Tj2
-    if Ta == 0.0:
-        vlim = w0
-    else:
-        vlim = w0 + (Ta - Tj1) * alim_a
+    vlim = w0 + (Ta - Tj1) * alim_a  # (w0 when only a deceleration is left)
     return _result(s, q0, v0, Ta + Td, Ta, 0.0, Td, Tj1, Tj2, vlim, alim_a, alim_d)
 
 
