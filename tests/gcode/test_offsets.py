@@ -93,6 +93,6 @@ def test_polar_coordinates(run):
 
 
 def test_g43_without_a_tool_table_is_a_zero_offset_and_says_so(run):
-    prog = run("T1 M6", "G43 H1", "G0 Z0")
-    np.testing.assert_allclose(prog.toolpath.end[0], [0, 0, 0])
+    prog = run("T1 M6", "G43 H1", "G0 Z5")
+    np.testing.assert_allclose(prog.toolpath.end[0], [0, 0, 0.005])
     assert ("G43", 1.0) in [(e.code, e.value) for e in prog.events]
