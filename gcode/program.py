@@ -62,11 +62,24 @@ def parse(text: str, filename: str = "<string>", options: ParseOptions | None = 
     _check(opt, filename)
     if not isinstance(text, str):
         raise GCodeError("program text must be a string", 0, 1, filename)
-    lines = text.splitlines()
+    lines = split_lines(text)
     interp = Interpreter(lines, filename, opt, DIALECTS[opt.dialect])
     _run(interp, opt, streaming=False)
     return Program(toolpath=interp.buf.toolpath(), filename=filename, source_lines=lines,
                    events=interp.events, uses_rotary=interp.uses_rotary)
+
+
+def split_lines(text: str) -> list[str]:
+    """Lines as an editor numbers them: breaks are \\n, \\r\\n or \\r only (not form feeds
+    or the other breaks str.splitlines knows); a leading byte-order mark is dropped."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    if "\r" in text:
+        text = text.replace("\r\n", "\n").replace("\r", "\n")
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    return lines
 
 
 def _check(opt: ParseOptions, filename: str) -> None:
@@ -98,7 +111,7 @@ def parse_chunks(path, options: ParseOptions | None = None,
     name = os.fspath(path)
     _check(opt, name)
     try:
-        fh = open(path, encoding="utf-8", errors="replace", newline=None)
+        fh = open(path, encoding="utf-8-sig", errors="replace", newline=None)
     except OSError as e:
         raise GCodeError(f"cannot read the program: {e.strerror}", 0, 1, name) from None
     with fh:
@@ -107,7 +120,7 @@ def parse_chunks(path, options: ParseOptions | None = None,
             chunk = list(itertools.islice(fh, chunk_lines))
             if not chunk:
                 break
-            lines = "".join(chunk).splitlines()
+            lines = split_lines("".join(chunk))
             interp.lines, interp.blocks = lines, {}
             interp.buf = SegmentBuffer()
             interp.events = []
@@ -122,7 +135,7 @@ def parse_file(path, options: ParseOptions | None = None) -> Program:
     """Read and interpret a file; errors name the path as given."""
     name = os.fspath(path)
     try:
-        with open(path, encoding="utf-8", errors="replace", newline=None) as fh:
+        with open(path, encoding="utf-8-sig", errors="replace", newline=None) as fh:
             text = fh.read()
     except OSError as e:
         raise GCodeError(f"cannot read the program: {e.strerror}", 0, 1, name) from None

@@ -73,3 +73,10 @@ def test_lex_errors_carry_the_column(src, col, text):
 def test_lex_error_becomes_located_gcode_error():
     e = error_of("G0 X1", "G0 X1 X2")
     assert (e.line, e.col) == (2, 7)
+
+
+def test_line_numbers_count_only_real_line_breaks(run):
+    # a form feed or \x1c inside a line is whitespace, not a new line; \r\n and \r are breaks
+    prog = run("\ufeffG0 X1\f Y2", "G0 X2\x1c", "G0 X3\r\nG0 X4\rG0 X5")
+    assert list(prog.toolpath.line) == [1, 2, 3, 4, 5]
+    assert len(prog.source_lines) == 5
