@@ -10,6 +10,7 @@ import gcode
 from ik.jointpath import JointPath
 from planner.blend import blend_corners
 from planner.densify import chord_deviation, refine_steps
+from planner.merge import merge_short_moves
 from planner.plan import Plan, PlanOptions, Slowdown, plan, slowdowns
 from planner.topp import topp_bound
 from planner.trajectory import Trajectory
@@ -19,6 +20,8 @@ from planner.verify import Report, check_program, verify
 #: are not the tool's coordinates (joint-space interpolation leaves the line between via points).
 CHORD_TOL = 5e-6
 MAX_STEP = 2e-3
+#: Moves shorter than this (m) are merged into their neighbours.
+MIN_MOVE = 2.5e-6
 #: Rounds of adaptive densification before the deviation is left to the report.
 MAX_DENSIFY = 4
 
@@ -81,7 +84,9 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     source = Path(path).read_text(errors="replace") if text is None else text
     program = gcode.parse(source, str(path), gcode.ParseOptions(dialect=options.dialect))
     max_step = None if machine.kinematics == "cartesian" else options.max_step
-    toolpath = blend_corners(program.toolpath, machine.default_tolerance)
+    toolpath = merge_short_moves(program.toolpath, MIN_MOVE)
+    # blends may eat a line whole (half for each of its corners): merge what is left
+    toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance), MIN_MOVE)
     via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step)
     report = verify(planned.trajectory, machine.limits, machine_torque(machine))
     report = check_program(report, planned.trajectory, machine, program.toolpath, stock)

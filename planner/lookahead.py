@@ -137,6 +137,12 @@ def reachable(v0: float, L: float, A: float, J: float) -> float:
     if dv * J > A * A:  # A reached: (v0 + Δv/2)(Δv/A + A/J) = L
         b = v0 / A + A / (2.0 * J)
         dv = A * (-b + math.sqrt(b * b - 2.0 * (v0 * A / J - L) / A))
+    for _ in range(2):  # Newton on D(Δv) = L polishes the cancellation in the closed forms
+        if dv <= 0:
+            break
+        T = change_time(dv, A, J)
+        dT = 1.0 / math.sqrt(dv * J) if dv * J <= A * A else 1.0 / A
+        dv -= ((v0 + 0.5 * dv) * T - L) / (0.5 * T + (v0 + 0.5 * dv) * dT)
     return v0 + max(dv, 0.0)
 
 

@@ -194,7 +194,10 @@ class SegmentGeometry:
         psi = np.mod(np.arctan2(np.einsum("ij,ij->i", rel, w), np.einsum("ij,ij->i", rel, u)), 2 * np.pi)
         turn = 2 * np.pi
         sh = np.divide(hp - h0, dh, out=np.zeros_like(hp), where=np.abs(dh) > 1e-15)
+        # turns k with s = (ψ + 2πk)/θ in [0, 1]; start from the one nearest in height
+        k_lo, k_hi = np.ceil(-psi / turn), np.floor((theta - psi) / turn)
         k0 = np.where(np.abs(dh) > 1e-15, np.round((sh * theta - psi) / turn), 0.0)
+        k0 = np.clip(k0, k_lo, np.maximum(k_hi, k_lo))
         cands = [np.zeros_like(hp), np.ones_like(hp)]
         cands += [np.clip((psi + turn * (k0 + dk)) / theta, 0.0, 1.0) for dk in (-1, 0, 1)]
 

@@ -32,8 +32,12 @@ METHODS = ("double-s", "ruckig", "lfpb", "cubic", "quintic", "toppra")
 JERK_FREE = ("lfpb", "cubic")
 #: Rounds of lowering a unit's bounds where the check finds a limit exceeded.
 REPAIR_ROUNDS = 6
-#: Phase switches of s(t) closer than this (s) to a via arrival are not knots.
-MIN_KNOT_GAP = 2e-3
+#: Shares of the acceleration and jerk bounds planned for; the rest absorbs the
+#: quintics' departure from q(s(t)) between knots (a few % of jerk at phase switches).
+ACCEL_MARGIN = 0.98
+JERK_MARGIN = 0.9
+#: Knots of the joint trajectory are at least this far apart (s), stops excepted.
+KNOT_GAP = 2e-4
 #: Each repair lowers a bound a little more than the excess itself.
 REPAIR_MARGIN = 0.97
 
@@ -102,7 +106,8 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     row = via.segment[1:]
     feed = via.feed[1:]
     programmed = np.where(np.isfinite(feed) & (feed > 0), feed, np.inf)
-    ib = interval_bounds(slope, curv, curv3, programmed, limits.velocity, limits.acceleration, limits.jerk)
+    ib = interval_bounds(slope, curv, curv3, programmed, limits.velocity, ACCEL_MARGIN * limits.acceleration,
+                         JERK_MARGIN * limits.jerk)
     unit = planning_units(row, ib.V)  # unit of each interval
     n_units = int(unit[-1]) + 1
     edges = np.concatenate([[0], np.flatnonzero(np.diff(unit)) + 1, [m - 1]])  # via index of each junction
@@ -140,16 +145,17 @@ def _compose(jp: JointPath, sp: PathSpline, s: np.ndarray, law: Trajectory, meth
     via = jp.via
     t_via = arrival_times(law, s)
     t_via[0] = 0.0
-    knots_t = t_via
+    stops = via.speed == 0
+    stops[[0, -1]] = True
+    knots_t = thin_knots(t_via, stops, KNOT_GAP)
     if method != "cubic":
-        # phase switches of s(t) too, except those so close to a via arrival that
-        # the piece between would be tiny (and its quintic steep)
+        # phase switches of s(t) too, where they are not crowding a via knot
         sw = law.breaks
-        k = np.clip(np.searchsorted(t_via, sw), 1, t_via.size - 1)
-        gap = np.minimum(np.abs(sw - t_via[k - 1]), np.abs(t_via[k] - sw))
-        knots_t = np.union1d(t_via, sw[gap > MIN_KNOT_GAP])
-    keep = np.concatenate([[True], np.diff(knots_t) > 1e-12])
-    knots_t = knots_t[keep]
+        k = np.clip(np.searchsorted(knots_t, sw), 1, knots_t.size - 1)
+        gap = np.minimum(np.abs(sw - knots_t[k - 1]), np.abs(knots_t[k] - sw))
+        sw = sw[gap >= KNOT_GAP]
+        sw = sw[np.concatenate([[True], np.diff(sw) >= KNOT_GAP])]
+        knots_t = np.union1d(knots_t, sw)
     st = law.evaluate(knots_t, 0)[:, 0]
     sd = law.evaluate(knots_t, 1)[:, 0]
     sdd = law.evaluate(knots_t, 2)[:, 0]
@@ -162,6 +168,27 @@ def _compose(jp: JointPath, sp: PathSpline, s: np.ndarray, law: Trajectory, meth
     traj = hermite(knots_t, q, qd, None if method == "cubic" else qdd, jp.joint_names, line)
     traj = _with_dwells(traj, t_via, via.dwell, jp.q)
     return traj, t_via + np.concatenate([[0.0], np.cumsum(via.dwell[:-1])])
+
+
+def thin_knots(t: np.ndarray, stop: np.ndarray, gap: float) -> np.ndarray:
+    """Sorted knot times none closer than ``gap`` to the one before, stops always kept (a free
+    knot just before a stop gives way to it).  A quintic through states of the smooth q(s(t))
+    across a dropped knot still passes it within interpolation error; a piece a few
+    microseconds long would instead turn rounding noise into jerk."""
+    order = np.argsort(t, kind="stable")
+    t, stop = t[order], stop[order]
+    kept, kept_stop = [t[0]], [bool(stop[0])]
+    for ti, si in zip(t[1:].tolist(), stop[1:].tolist()):
+        if ti - kept[-1] >= gap:
+            kept.append(ti)
+            kept_stop.append(si)
+        elif si and ti - kept[-1] > 1e-12:
+            if kept_stop[-1] or len(kept) == 1:
+                kept.append(ti)
+                kept_stop.append(True)
+            else:
+                kept[-1], kept_stop[-1] = ti, True
+    return np.asarray(kept)
 
 
 def _with_dwells(traj: Trajectory, t_via: np.ndarray, dwell: np.ndarray, q: np.ndarray) -> Trajectory:
@@ -191,27 +218,35 @@ def _with_dwells(traj: Trajectory, t_via: np.ndarray, dwell: np.ndarray, q: np.n
 
 
 def _units_over(traj, limits, t_via, unit, quantities):
-    """Units where the dense check finds one of ``quantities`` over its limit, with the factors to lower V, A, J."""
-    from planner.verify import verify
+    """Units holding a piece whose peak of one of ``quantities`` is over its limit, with
+    the factors to lower their V, A, J (planner.piece_peaks: exact per piece, fast)."""
+    from planner.piece_peaks import piece_peaks
 
-    report = verify(traj, limits)
-    kin = [v for v in report.violations if v.quantity in quantities]
-    if not kin:
+    peaks = dict(zip(("velocity", "acceleration", "jerk"), piece_peaks(traj)))
+    bound = {"velocity": limits.velocity, "acceleration": limits.acceleration, "jerk": limits.jerk}
+    over_pieces, factors = [], []
+    for q in quantities:
+        ratio = (peaks[q] / bound[q]).max(axis=1)
+        bad = np.flatnonzero(ratio > 1 + 1e-6)
+        if bad.size == 0:
+            continue
+        r = np.maximum(REPAIR_MARGIN / ratio[bad], 0.1)
+        f = {"velocity": (r, np.ones_like(r), np.ones_like(r)), "acceleration": (np.sqrt(r), r, np.ones_like(r)),
+             "jerk": (np.cbrt(r), np.sqrt(r), r)}[q]
+        over_pieces.append(bad)
+        factors.append(np.stack(f))
+    if not over_pieces:
         return None
-    units, factors = [], []
-    for v in kin:
-        k = int(np.clip(np.searchsorted(t_via, v.time, side="right") - 1, 0, unit.size - 1))
-        r = REPAIR_MARGIN * v.limit / abs(v.value)
-        f = {"velocity": (r, 1.0, 1.0), "acceleration": (np.sqrt(r), r, 1.0), "jerk": (np.cbrt(r), r ** 0.5, r)}
-        units.append(int(unit[k]))
-        factors.append(f[v.quantity])
-    units = np.asarray(units)
-    factors = np.asarray(factors).T
-    uniq = np.unique(units)
-    f = np.ones((3, uniq.size))
-    for j, u in enumerate(uniq):
-        f[:, j] = factors[:, units == u].min(axis=1)
-    return uniq, f
+    pieces = np.concatenate(over_pieces)
+    f = np.concatenate(factors, axis=1)
+    mid = 0.5 * (traj.breaks[pieces] + traj.breaks[pieces + 1])
+    k = np.clip(np.searchsorted(t_via, mid, side="right") - 1, 0, unit.size - 1)
+    units = unit[k]
+    uniq, inv = np.unique(units, return_inverse=True)
+    out = np.ones((3, uniq.size))
+    for row in range(3):
+        np.minimum.at(out[row], inv, f[row])
+    return uniq, out
 
 
 def _still(jp: JointPath) -> Plan:

@@ -15,6 +15,8 @@ import numpy as np
 from planner.trajectory import Trajectory
 
 PROFILES = ("double-s", "ruckig", "lfpb")
+#: Units shorter than this (m) are not timed.
+MIN_LENGTH = 1e-9
 #: Bounds tried in turn when ruckig fails on a boundary case (a hair tighter is still safe).
 RETRY_SHRINK = (1.0, 1.0 - 1e-7, 1.0 - 1e-4)
 
@@ -82,17 +84,49 @@ def _book(kind):
     return plan
 
 
+def _double_s_all(L, v, V, A, J, s0, units) -> Trajectory:
+    """The double S law of all ``units`` at once (planner.interp.double_s_batch), phases
+    integrated vectorised: jerk ±ja, 0, ∓ja, 0, ±jd, 0, ∓jd (ERRATA 1, B&M eq. 3.30)."""
+    from planner.interp.double_s_batch import double_s_batch
+
+    b = double_s_batch(np.zeros(units.size), L[units], v[units], v[units + 1],
+                       np.minimum(V[units], 1e12), A[units], J[units])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ja = np.where(b.Tj1 > 0, b.alim_a / b.Tj1, 0.0)
+        jd = np.where(b.Tj2 > 0, b.alim_d / b.Tj2, 0.0)
+    dur = np.maximum(np.stack([b.Tj1, b.Ta - 2 * b.Tj1, b.Tj1, b.Tv, b.Tj2, b.Td - 2 * b.Tj2, b.Tj2], axis=1), 0.0)
+    jerk = np.stack([ja, 0 * ja, -ja, 0 * ja, jd, 0 * jd, -jd], axis=1)
+    coeffs = np.empty(dur.shape + (4,))
+    q, vel, acc = s0[units].astype(float), b.v0.astype(float), np.zeros(units.size)
+    for i in range(7):
+        d, j = dur[:, i], jerk[:, i]
+        coeffs[:, i] = np.stack([q, vel, acc / 2.0, j / 6.0], axis=1)
+        q, vel, acc = q + vel * d + acc * d * d / 2 + j * d ** 3 / 6, vel + acc * d + j * d * d / 2, acc + j * d
+    keep = dur > 1e-13 * (1 + dur.sum(axis=1, keepdims=True))
+    keep[~keep.any(axis=1), 0] = True
+    d = np.where(keep, dur, 0.0)[keep]
+    return Trajectory(np.concatenate([[0.0], np.cumsum(d)]), coeffs[keep][:, :, None])
+
+
 def timing_law(L: np.ndarray, v: np.ndarray, V: np.ndarray, A: np.ndarray, J: np.ndarray,
                s0: np.ndarray, method: str = "double-s") -> Trajectory:
     """s(t) over all units: unit u spans [s0[u], s0[u] + L[u]] from speed v[u] to v[u+1]."""
     if method not in PROFILES:
         raise ValueError(f"unknown timing profile '{method}' (one of {', '.join(PROFILES)})")
+    if method == "double-s":
+        units = np.flatnonzero(L > MIN_LENGTH)
+        if units.size:
+            try:
+                return _double_s_all(L, v, V, A, J, s0, units)
+            except ValueError as err:
+                bad = int(str(err).split(":")[0].split()[-1]) if str(err).startswith("segment") else 0
+                raise TimingError(str(err), int(units[bad])) from None
     one = _Ruckig1D() if method == "ruckig" else _book(method)
     breaks, coeffs = [np.zeros(1)], []
     t = 0.0
     for u in range(L.size):
-        if L[u] <= 0:
-            continue
+        if L[u] <= MIN_LENGTH:
+            continue  # nothing to time: s steps by at most MIN_LENGTH
         vu = float(min(V[u], 1e12))
         try:
             b, c = one(float(L[u]), float(v[u]), float(v[u + 1]), vu, float(A[u]), float(J[u]))
