@@ -50,8 +50,7 @@ class DoubleS(NamedTuple):
         jd = self.alim_d / self.Tj2 if self.Tj2 > 0 else 0.0
         durations = [self.Tj1, self.Ta - 2 * self.Tj1, self.Tj1, self.Tv,
                      self.Tj2, self.Td - 2 * self.Tj2, self.Tj2]
-        return phases_to_trajectory(self.q0, self.v0, np.maximum(durations, 0.0),
-                                    [ja, 0.0, -ja, 0.0, jd, 0.0, -jd], t0=t0)
+        return phases_to_trajectory(self.q0, self.v0, durations, [ja, 0.0, -ja, 0.0, jd, 0.0, -jd], t0=t0)
 
     def to_dict(self) -> dict:
         return {k: float(getattr(self, k)) for k in _KEYS}

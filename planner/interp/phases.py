@@ -22,15 +22,14 @@ def phases_to_trajectory(q0: float, v0: float, durations, jerks, accelerations=N
     its starting acceleration.  ``sign`` mirrors the motion about q0 (profiles are
     computed for q1 >= q0 and flipped, Biagiotti & Melchiorri 2008 eq. 3.31).
     """
-    durations = np.asarray(durations, float)
-    jerks = np.asarray(jerks, float)
-    keep = durations > 1e-13 * (1 + durations.sum())  # rounding-length phases are integrated, not kept
+    durations = [max(float(d), 0.0) for d in durations]  # plain floats: a profile has few phases
+    short = 1e-13 * (1 + sum(durations))  # rounding-length phases are integrated, not kept
     rows, breaks = [], [t0]
     q, v, a = 0.0, sign * v0, 0.0
     for i, (d, j) in enumerate(zip(durations, jerks)):
         if accelerations is not None:
             a = accelerations[i]
-        if keep[i]:
+        if d > short:
             rows.append((q, v, a / 2.0, j / 6.0))
             breaks.append(breaks[-1] + d)
         q, v, a = (q + v * d + a * d * d / 2.0 + j * d ** 3 / 6.0,
