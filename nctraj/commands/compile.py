@@ -7,12 +7,11 @@ import time
 import click
 
 from nctraj.errors import input_errors
+from nctraj.machine_options import machine_options
 
 
 @click.command("compile")
 @click.argument("program", type=click.Path(dir_okay=False))
-@click.option("--machine", "-m", default="ur5", show_default=True,
-              help="Built-in machine name (see `nctraj machines`) or a machine TOML file.")
 @click.option("--output", "-o", type=click.Path(dir_okay=False),
               help="Trajectory file: .csv (sampled at --rate), .json (ROS JointTrajectory) or .npz (exact pieces).")
 @click.option("--rate", default=500.0, show_default=True, type=click.FloatRange(min=0, min_open=True),
@@ -35,6 +34,7 @@ from nctraj.errors import input_errors
                    "between via points, toppra (vel/acc time-optimal, no jerk bound).")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 @input_errors("program")
+@machine_options
 def command(program, machine, output, rate, report_path, chord_tol, dialect, html_path, stock_path, method, quiet):
     """Compile PROGRAM (G-code) into a joint trajectory and prove it within the machine's limits.
 
@@ -47,7 +47,6 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, htm
     Exit code 0 when the trajectory keeps every limit, 1 when the program has
     errors or a limit is violated (the report names the joint, time and G-code line).
     """
-    from ik import load_machine
     from nctraj.commands.verify import load_stock, write_outputs
     from nctraj.pipeline import CompileOptions, compile_program
     from nctraj.report import render_slowdowns, render_text, report_json
@@ -55,7 +54,7 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, htm
 
     if output:
         format_of(output)  # reject an unknown format before any work
-    m = load_machine(machine)
+    m = machine
     stock = load_stock(m, stock_path)
     t0 = time.perf_counter()
     options = CompileOptions(chord_tol=chord_tol * 1e-3, dialect=dialect, method=method)

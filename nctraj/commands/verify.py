@@ -6,12 +6,11 @@ import sys
 import click
 
 from nctraj.errors import input_errors
+from nctraj.machine_options import machine_options
 
 
 @click.command("verify")
 @click.argument("trajectory", type=click.Path(dir_okay=False))
-@click.option("--machine", "-m", default="ur5", show_default=True,
-              help="Built-in machine name or a machine TOML file.")
 @click.option("--program", "program", type=click.Path(dir_okay=False),
               help="The G-code program the trajectory came from: adds feed and path deviation per line "
                    "and quotes its lines in the report.")
@@ -25,6 +24,7 @@ from nctraj.errors import input_errors
               help="Write the report as one self-contained HTML page with plots.")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 @input_errors()
+@machine_options
 def command(trajectory, machine, program, dialect, stock_path, report_path, html_path, quiet):
     """Check TRAJECTORY (.csv, .json or .npz) by dense resampling against the machine's limits.
 
@@ -41,7 +41,6 @@ def command(trajectory, machine, program, dialect, stock_path, report_path, html
 
     Exit code 0 when every limit holds, 1 when one is violated or the file is bad.
     """
-    from ik import load_machine
     from nctraj.pipeline import machine_torque
     from nctraj.report import render_text
     from nctraj.trajio import read_trajectory, read_trajectory_file
@@ -49,7 +48,7 @@ def command(trajectory, machine, program, dialect, stock_path, report_path, html
 
     if stock_path and not program:
         raise click.UsageError("--stock needs --program (the rapids are the program's G0 moves)")
-    m = load_machine(machine)
+    m = machine
     data = read_trajectory_file(trajectory, m.joint_names)
     if len(data.joint_names) != len(m.joint_names):
         click.echo(f"error: {trajectory}: {len(data.joint_names)} joints, machine {m.name} has "

@@ -1,0 +1,34 @@
+"""The machine options every command shares: which machine, and where its work frame and tool are."""
+from __future__ import annotations
+
+import functools
+
+import click
+
+_OPTIONS = ("machine", "work_origin", "tool", "config", "tool_rotation")
+
+
+def machine_options(fn):
+    """Add --machine, --work-origin, --tool, --config and --tool-rotation to a command; the
+    command receives ``machine`` as a loaded Machine."""
+    @click.option("--machine", "-m", default="ur5", show_default=True,
+                  help="Built-in machine name (see `nctraj machines`) or a machine TOML file.")
+    @click.option("--work-origin", metavar="X,Y,Z[,RX,RY,RZ]",
+                  help="Where G-code X0 Y0 Z0 sits in the machine base frame (m, rad roll-pitch-yaw); "
+                       "overrides the machine file.")
+    @click.option("--tool", metavar="X,Y,Z[,RX,RY,RZ]",
+                  help="Tool centre point in the tool flange frame (m, rad); overrides the machine file.")
+    @click.option("--config", help="IK branch to keep (e.g. for ur5 'shoulder-/wrist+/elbow+'); default: "
+                                   "the branch of the machine's home pose.")
+    @click.option("--tool-rotation", type=click.Choice(["fixed", "free"]),
+                  help="For 3-axis programs on an arm: keep the rotation about the tool axis fixed, or let "
+                       "it move to stay away from joint limits and singularities.")
+    @functools.wraps(fn)
+    def run(*args, **kwargs):
+        from ik import load_machine
+
+        spec = {k: kwargs.pop(k) for k in _OPTIONS}
+        kwargs["machine"] = load_machine(spec["machine"], work_origin=spec["work_origin"], tool=spec["tool"],
+                                         config=spec["config"], tool_rotation=spec["tool_rotation"])
+        return fn(*args, **kwargs)
+    return run
