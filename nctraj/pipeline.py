@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -54,15 +55,18 @@ def machine_torque(machine):
     return machine.inverse_dynamics
 
 
-def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step):
+def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step, progress):
     """Discretise, solve and plan; split segments whose tool path bows out of
     tolerance (the segment's G64 P, else the machine's) and plan again."""
     tol = np.where(np.isnan(toolpath.tolerance) | (toolpath.tolerance <= 0),
                    machine.default_tolerance, toolpath.tolerance)
     min_steps = None
-    for _ in range(MAX_DENSIFY + 1):
+    for round_ in range(MAX_DENSIFY + 1):
+        again = f" (finer, round {round_ + 1})" if round_ else ""
+        progress("inverse kinematics" + again)
         via = toolpath.discretize(options.chord_tol, max_step, min_steps)
         jp = machine.solve(via)
+        progress("planning" + again)
         planned = plan(jp, machine.limits, PlanOptions(method=options.method))
         dev = chord_deviation(planned.trajectory, planned.via_times, via.position, machine.tool_position)
         rows = via.segment[1:]
@@ -74,22 +78,32 @@ def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step)
     return via, jp, planned
 
 
+def _silent(stage: str) -> None:
+    pass
+
+
 def compile_program(path, machine, options: CompileOptions = CompileOptions(), text: str | None = None,
-                    stock=None) -> Compiled:
+                    stock=None, progress: Callable[[str], None] = _silent) -> Compiled:
     """Run every stage on the program at ``path`` for ``machine``; errors carry file and line.
 
     The report holds the limit check of the trajectory, the program's checks
     (feed and path deviation, rapids through ``stock``) and the TOPP bound.
+    ``progress`` is told the name of each stage as it starts.
     """
+    progress("reading the program")
     source = Path(path).read_text(errors="replace") if text is None else text
     program = gcode.parse(source, str(path), gcode.ParseOptions(dialect=options.dialect))
     max_step = None if machine.kinematics == "cartesian" else options.max_step
     toolpath = merge_short_moves(program.toolpath, MIN_MOVE)
     # blends may eat a line whole (half for each of its corners): merge what is left
     toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance), MIN_MOVE)
-    via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step)
-    report = verify(planned.trajectory, machine.limits, machine_torque(machine))
+    via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step, progress)
+    progress("checking limits")
+    report = verify(planned.trajectory, machine.limits, machine_torque(machine), machine.servo_rate)
+    progress("checking feed and path")
     report = check_program(report, planned.trajectory, machine, program.toolpath, stock)
+    if options.topp_bound:
+        progress("time-optimal bound")
     bound = topp_bound(jp, machine.limits) if options.topp_bound else None
     report = replace(report, topp_bound=bound)
     found = slowdowns(planned, jp.joint_names)

@@ -49,6 +49,7 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, htm
     """
     from nctraj.commands.verify import load_stock, write_outputs
     from nctraj.pipeline import CompileOptions, compile_program
+    from nctraj.status import StatusLine
     from nctraj.report import render_slowdowns, render_text, report_json
     from nctraj.trajio import format_of, write_atomic, write_trajectory
 
@@ -58,7 +59,11 @@ def command(program, machine, output, rate, report_path, chord_tol, dialect, htm
     stock = load_stock(m, stock_path)
     t0 = time.perf_counter()
     options = CompileOptions(chord_tol=chord_tol * 1e-3, dialect=dialect, method=method)
-    result = compile_program(program, m, options, stock=stock)
+    status = StatusLine()
+    try:
+        result = compile_program(program, m, options, stock=stock, progress=status)
+    finally:
+        status.close()
     elapsed = time.perf_counter() - t0
     report = result.report
     extra = {"program": str(program), "machine": m.name, "method": method, "segments": len(result.program.toolpath),
