@@ -102,9 +102,13 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     report = verify(planned.trajectory, machine.limits, machine_torque(machine), machine.servo_rate)
     progress("checking feed and path")
     report = check_program(report, planned.trajectory, machine, program.toolpath, stock)
+    bound = None
     if options.topp_bound:
         progress("time-optimal bound")
-    bound = topp_bound(jp, machine.limits) if options.topp_bound else None
+        try:
+            bound = topp_bound(jp, machine.limits)
+        except ValueError:
+            bound = None  # toppra failed somewhere on the path: the report quotes no bound
     report = replace(report, topp_bound=bound)
     found = slowdowns(planned, jp.joint_names)
     return Compiled(program, via, jp, planned.trajectory, planned, report, bound, found)
