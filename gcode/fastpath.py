@@ -92,16 +92,17 @@ class _Window:
         self.plain = np.zeros(n, dtype=bool)
         self.run_end = np.zeros(n, dtype=np.int64)
         b = np.frombuffer(text.encode("ascii", "replace"), np.uint8)
-        isnum = _NUMCH[b]
+        # (np.take: a gather several times faster than fancy indexing here)
+        isnum = _NUMCH.take(b)
         # marks: every letter, newline or stray character; a number belongs to the mark before it
-        marks = np.flatnonzero(_MARK[b])
-        mk = b[marks]
+        marks = np.flatnonzero(_MARK.take(b))
+        mk = b.take(marks)
         is_nl = mk == 10
         if int(is_nl.sum()) != n:   # a line break str.splitlines knows but "\n" does not: stay slow
             return
         mark_line = np.cumsum(is_nl) - is_nl        # line of each mark (a newline ends its line)
         plain = np.ones(n + 1, dtype=bool)
-        plain[mark_line[~_table(self.letters + self.letters.lower() + "\n")[mk]]] = False
+        plain[mark_line[~_table(self.letters + self.letters.lower() + "\n").take(mk)]] = False
         mk = mk & np.uint8(0xDF)                    # upper-case letters (newline stays 10)
         d = np.diff(isnum.view(np.int8))
         starts = np.flatnonzero(d == 1) + 1
@@ -111,15 +112,16 @@ class _Window:
         owner = np.searchsorted(marks, starts) - 1              # mark before each number
         lone = owner < 0
         owner[lone] = 0
-        tok_line = np.where(lone, 0, mark_line[owner] + is_nl[owner])
-        plain[tok_line[lone | is_nl[owner]]] = False             # a number after no letter
+        own_nl = is_nl.take(owner)
+        tok_line = np.where(lone, 0, mark_line.take(owner) + own_nl)
+        plain[tok_line[lone | own_nl]] = False                   # a number after no letter
         count = np.bincount(owner[~lone], minlength=marks.size)
         plain[mark_line[~is_nl & (count != 1)]] = False          # a letter with 0 or 2+ numbers
         plain = plain[:n]
         # Numbers of plain lines, parsed in one C call: letters and other lines' numbers
         # blanked.  A malformed number ("1.2.3", "-", "1-2") makes the count disagree, and
         # then the whole program takes the block interpreter, which reports it.
-        keep = plain[tok_line]
+        keep = plain.take(tok_line)
         if not keep.any():
             return
         buf = b.copy()
@@ -135,19 +137,19 @@ class _Window:
         rows = tok_line[keep]
         if values.size != rows.size:
             return
-        word = mk[owner[keep]]
+        word = mk.take(owner[keep])
         # one (line, letter) table filled by a single scatter; a letter twice on a line
         # shows as a token whose slot a later token took
         nl_ = len(self.letters)
         col_of = np.zeros(256, dtype=np.int64)
         col_of[np.frombuffer(self.letters.encode(), np.uint8)] = np.arange(nl_)
-        slot = col_of[word] * n + rows
+        slot = col_of.take(word) * n + rows
         table = np.full(n * nl_, np.nan)
         table[slot] = values
         taker = np.empty(n * nl_, dtype=np.int64)
         tok = np.arange(slot.size)
         taker[slot] = tok
-        plain[rows[taker[slot] != tok]] = False
+        plain[rows[taker.take(slot) != tok]] = False
         is_n = word == ord("N")
         if is_n.any():
             first = np.ones(rows.size, dtype=bool)
