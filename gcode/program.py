@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 import os
 from dataclasses import dataclass, field
 from typing import Iterator
@@ -83,8 +84,23 @@ def split_lines(text: str) -> list[str]:
 
 
 def _check(opt: ParseOptions, filename: str) -> None:
+    """Options are checked up front so that parse raises GCodeError and nothing else."""
+    def bad(message: str) -> GCodeError:
+        return GCodeError(f"invalid parse option: {message}", 0, 1, filename)
+
     if opt.dialect not in DIALECTS:
         raise GCodeError(f"unknown dialect '{opt.dialect}' (choose {', '.join(DIALECTS)})", 0, 1, filename)
+    if opt.units not in ("mm", "inch"):
+        raise bad(f"units must be 'mm' or 'inch', not {opt.units!r}")
+    try:
+        for k, v in opt.tool_table.items():
+            if int(k) != k or k < 1 or len(v) != 2 or not all(math.isfinite(float(x)) for x in v):
+                raise bad(f"tool table entry {k!r}: {v!r} is not tool -> (length m, diameter m)")
+        for k, v in opt.work_offsets.items():
+            if k not in range(1, 10) or not 1 <= len(v) <= 6 or not all(math.isfinite(float(x)) for x in v):
+                raise bad(f"work offset {k!r}: {v!r} is not 1..9 -> (x, y, z[, a, b, c])")
+    except (TypeError, ValueError):
+        raise bad("tool_table and work_offsets must map numbers to tuples of numbers") from None
 
 
 def _run(interp: Interpreter, opt: ParseOptions, streaming: bool) -> None:

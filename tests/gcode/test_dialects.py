@@ -49,3 +49,11 @@ def test_grbl_has_no_parameters_cycles_or_owords():
 def test_unknown_dialect():
     with pytest.raises(gcode.GCodeError):
         gcode.parse("G0 X1", options=gcode.ParseOptions(dialect="fanuc"))
+
+
+@pytest.mark.parametrize("opts", [dict(units="cm"), dict(tool_table={1: 5}), dict(tool_table={0: (1, 2)}),
+                                  dict(work_offsets={12: (0, 0, 0)}), dict(work_offsets={1: ("a",)})])
+def test_bad_options_are_gcode_errors(opts):
+    with pytest.raises(gcode.GCodeError) as info:
+        gcode.parse("G0 X1", options=gcode.ParseOptions(**opts))
+    assert "invalid parse option" in info.value.message
