@@ -30,6 +30,9 @@ PATH_RATE = 1000.0
 POINTS_PER_PIECE = 5
 #: Runs of the toolpath searched ahead of the current one when matching a line (program order).
 LOOKAHEAD_RUNS = 64
+#: Arc parameters tried besides the ends and the angular matches, and Newton steps after.
+GRID_S = np.linspace(0.0, 1.0, 33)[1:-1]
+NEWTON_STEPS = 6
 #: Samples per chunk of forward kinematics.
 CHUNK = 50_000
 TOOL = "tool"
@@ -183,8 +186,8 @@ class SegmentGeometry:
         return d
 
     def _helix_distance(self, p: np.ndarray, i: np.ndarray) -> np.ndarray:
-        """min over s in [0, 1] of |P(s) - p| for arc i: the angular match (nearest turn by height),
-        refined by Newton on |P(s) - p|² (exact for planar arcs, converged for helices and spirals)."""
+        """min over s in [0, 1] of |P(s) - p| for arc i: the best of the ends, the angular matches on
+        the turns nearest in height and a grid in s, refined by safeguarded Newton on |P(s) - p|²."""
         g = self.arcs
         a, c, u, w = g.axis[i], g.center[i], g.u0p[i], g.w0[i]
         r0 = np.where(g.r0[i] > 0, g.r0[i], 1.0)
@@ -212,15 +215,25 @@ class SegmentGeometry:
             d2 = 2 * (dr / r0 * theta)[:, None] * dradial - rho * (theta ** 2)[:, None] * radial
             return d1, d2
 
+        cands += [np.full_like(hp, frac) for frac in GRID_S]  # a steep helix's nearest point may sit off the angular match
+        cands = np.stack(cands)
         dist = np.stack([np.linalg.norm(point(s) - p, axis=1) for s in cands])
-        s = np.choose(np.argmin(dist, axis=0), cands)
-        for _ in range(4):
+        pick = np.argmin(dist, axis=0)
+        s = np.take_along_axis(cands, pick[None, :], axis=0)[0]
+        best = dist.min(axis=0)
+        for _ in range(NEWTON_STEPS):  # safeguarded Newton on f(s) = |P(s) - p|²: keep only steps that descend
             e = point(s) - p
             d1, d2 = point(s, 1)
             f1 = np.einsum("ij,ij->i", e, d1)
             f2 = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", e, d2)
-            s = np.clip(s - np.divide(f1, f2, out=np.zeros_like(f1), where=f2 > 0), 0.0, 1.0)
-        return np.minimum(np.linalg.norm(point(s) - p, axis=1), dist.min(axis=0))
+            step = np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), np.sign(f1) * 0.01)
+            for _halving in range(3):
+                trial = np.clip(s - step, 0.0, 1.0)
+                d = np.linalg.norm(point(trial) - p, axis=1)
+                down = d < best
+                s, best = np.where(down, trial, s), np.where(down, d, best)
+                step = np.where(down, 0.0, 0.5 * step)
+        return best
 
 
 def _chord_distance(p, a, b):

@@ -1,6 +1,7 @@
 """Feed and path deviation against the programmed toolpath, on the built-in mill3 (identity kinematics)."""
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from gcode.toolpath import ARC, LINEAR, RAPID
 from ik import load_machine
@@ -126,3 +127,24 @@ def test_samples_without_lines_are_matched_against_every_row(make_toolpath):
     tp = make_toolpath([(LINEAR, [0, 0, 0], [0.01, 0, 0], 0.01, 2), (LINEAR, [0.01, 0, 0], [0.01, 0.01, 0], 0.01, 3)])
     traj = polyline([0, 0.5, 1.2, 1.7], [[0, 0, 0], [0.005, 0, 0], [0.01, 0.005, 0], [0.01, 0.01, 0]], [0, 0, 0])
     assert check_path(traj, MILL, tp).max_deviation == pytest.approx(2.5e-3, rel=1e-6)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(r0=st.floats(0.002, 0.05), dr=st.floats(-0.001, 0.001), dz=st.floats(-0.02, 0.02),
+       angle=st.floats(0.1, 4 * np.pi), point=st.tuples(*[st.floats(-0.06, 0.06)] * 3))
+def test_helix_and_spiral_distance_matches_a_brute_force_search(make_toolpath, r0, dr, dz, angle, point):
+    """Arcs with a radius change (LinuxCNC's spiral) and a height change (helix), any number of turns."""
+    from gcode.toolpath import _ArcGeometry
+
+    r1 = r0 + dr
+    end = [r1 * np.cos(angle), r1 * np.sin(angle), dz]
+    tp = make_toolpath([(ARC, [r0, 0, 0], end, 0.01, 1, [0, 0, 0], [0, 0, 1], angle)])
+    s = np.linspace(0, 1, 400001)
+    curve, _ = _ArcGeometry(tp, np.array([0])).point_and_tangent(np.zeros(s.size, int), s)
+    p = np.array([point])
+    brute = np.linalg.norm(curve - p, axis=1).min()
+    exact = SegmentGeometry(tp).distance(p, np.zeros(1, int))[0]
+    step = np.linalg.norm(np.diff(curve[:2], axis=0))
+    assert exact <= brute + 1e-12  # never farther than a point of the curve
+    # the grid point nearest the true foot is at most step/2 away along the curve
+    assert brute - exact <= step ** 2 * (1 / (8 * max(brute, 1e-9)) + 4 / max(min(r0, r1), 1e-3)) + 1e-12
