@@ -2,7 +2,7 @@
 
 CAM output is mostly lines like ``G1 X1.25 Y-3.5 Z-.5 F1200``.  The whole text is
 classified once with byte-level numpy operations: a line is *plain* when it has
-only the words N (first), G0-G3, X Y Z A B C I J K F (E in Marlin) with plain numbers,
+only the words N (first), G0-G3, X Y Z A B C I J K R F (E in Marlin) with plain numbers,
 each letter once, and no comments.  A run of plain lines is then executed in
 one go: modal motion and feed forward-filled, absolute or incremental targets,
 arcs in any plane with LinuxCNC's radius check, G93 inverse time, the active
@@ -25,7 +25,7 @@ from .toolpath import ARC, LINEAR, RAPID
 MIN_RUN = 8
 WINDOW = 65536
 DEG = math.pi / 180.0
-_LETTERS = "GXYZABCIJKFN"
+_LETTERS = "GXYZABCIJKRFN"
 
 
 def _table(chars: str) -> np.ndarray:
@@ -181,11 +181,13 @@ def _execute(it, win: _Window, a: int, b: int):
     (i0, i1, n), (lu, lv), ln = PLANES[s.plane]
     cu, cv, cn = (cols[c.upper()] for c in (lu, lv, ln))
     has_ij = ~np.isnan(cu) | ~np.isnan(cv)
+    rr = cols["R"]
+    has_r = ~np.isnan(rr)
     is_arc = (mot == 20) | (mot == 30)
-    moving = has_axis | (is_arc & has_ij)
-    if np.any(~np.isnan(cn)) or np.any(has_ij & ~is_arc):
+    moving = has_axis | (is_arc & (has_ij | has_r))
+    if np.any(~np.isnan(cn)) or np.any((has_ij | has_r) & ~is_arc) or np.any(has_ij & has_r):
         return None                                   # unused/out-of-plane words: refuse path
-    if np.any(moving & (mot == 800)) or np.any(is_arc & moving & ~has_ij):
+    if np.any(moving & (mot == 800)) or np.any(is_arc & moving & ~has_ij & ~has_r):
         return None
     if np.any(is_arc & moving) and (s.arc_absolute
                                     or it.d.radius_rule is not linuxcnc_radius_check):
@@ -227,16 +229,23 @@ def _execute(it, win: _Window, a: int, b: int):
     if arcs.size:
         r_ = rows[arcs]
         q0, q1 = p0[arcs], p1[arcs]
+        ccw = mot[r_] == 30
+        tol = 2 * (0.01 if u == MM else 0.001) * math.sqrt(2.0)
         c0 = q0[:, i0] + np.nan_to_num(cu[r_]) * u
         c1 = q0[:, i1] + np.nan_to_num(cv[r_]) * u
+        by_r = has_r[r_]
+        if by_r.any():
+            cr = _centres_from_radius(q0[by_r][:, (i0, i1)] / u, q1[by_r][:, (i0, i1)] / u,
+                                      (rr[r_][by_r] * u) / u, ccw[by_r], tol)
+            if cr is None:
+                return None
+            c0[by_r], c1[by_r] = cr[:, 0] * u, cr[:, 1] * u
         r0 = np.hypot(q0[:, i0] - c0, q0[:, i1] - c1)
         r1 = np.hypot(q1[:, i0] - c0, q1[:, i1] - c1)
         unit = 1.0 / u
-        tol = 2 * (0.01 if u == MM else 0.001) * math.sqrt(2.0)
-        d = np.abs(r1 - r0) * unit
+        d = np.where(by_r, 0.0, np.abs(r1 - r0) * unit)      # R arcs are on their circle
         if np.any(r0 == 0) or np.any((d > 100 * tol) | ((d > tol) & (d > 0.001 * r0 * unit))):
             return None
-        ccw = mot[r_] == 30
         t0 = np.arctan2(q0[:, i1] - c1, q0[:, i0] - c0)
         t1 = np.arctan2(q1[:, i1] - c1, q1[:, i0] - c0)
         two_pi = 2 * math.pi
@@ -280,6 +289,20 @@ def _execute(it, win: _Window, a: int, b: int):
             "axis": axis, "angle": angle, "rotary_start": rot0, "rotary_end": rot1,
             "feed": feed, "duration": duration, "tolerance": np.full(m, s.tolerance),
             "line": (a + rows + 1 + it.base).astype(np.int32)}
+
+
+def _centres_from_radius(p0, p1, r, ccw, tol):
+    """Vectorised :func:`arcs.center_from_radius` (program units), or None if any would fail."""
+    du, dv = p1[:, 0] - p0[:, 0], p1[:, 1] - p0[:, 1]
+    d = np.hypot(du, dv)
+    half = d / 2.0
+    ar = np.abs(r)
+    if np.any(d == 0) or np.any(r == 0) or np.any(half - ar > tol):
+        return None
+    h = np.sqrt(np.where(half > ar, 0.0, r * r - half * half))
+    side = np.where(ccw == (r > 0), 1.0, -1.0)
+    nu, nv = -dv / d, du / d
+    return np.column_stack((p0[:, 0] + du / 2 + side * h * nu, p0[:, 1] + dv / 2 + side * h * nv))
 
 
 def _ffill(v: np.ndarray, initial: float) -> np.ndarray:

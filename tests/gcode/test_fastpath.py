@@ -1,4 +1,6 @@
 """The vectorised path gives exactly the block interpreter's toolpath (or its very error)."""
+import math
+
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
@@ -21,7 +23,7 @@ def plain_line(draw):
     words = []
     if draw(st.booleans()):
         words.append(draw(st.sampled_from(["G0", "G1", "G01", "G2", "G3", "G02", "G00"])))
-    for letter in draw(st.lists(st.sampled_from("XYZABCIJKF"), unique=True, max_size=5)):
+    for letter in draw(st.lists(st.sampled_from("XYZABCIJKRF"), unique=True, max_size=5)):
         v = draw(_n)
         words.append(f"{letter}{v.lstrip('-') if letter == 'F' else v}")
     if draw(st.integers(0, 9)) == 0:
@@ -75,5 +77,31 @@ def test_runs_across_classification_windows(monkeypatch):
         f"G1 X{i % 9} Y{(i * 7) % 5} Z-{i % 3}" if i % 13 else "(comment line)" for i in range(300)]
     slow, fast = both("\n".join(lines))
     assert not isinstance(slow, str)
+    for k in FIELDS:
+        np.testing.assert_allclose(getattr(fast, k), getattr(slow, k), rtol=1e-9, atol=1e-12, err_msg=k)
+
+
+@st.composite
+def r_arcs(draw):
+    x = y = 0.0
+    out = []
+    for _ in range(draw(st.integers(MIN_RUN, 30))):
+        ex, ey = float(draw(_n)), float(draw(_n))
+        half = math.hypot(ex - x, ey - y) / 2
+        if half < 0.01:
+            continue
+        r = round(half * draw(st.floats(1.01, 3.0)), 3) * draw(st.sampled_from([1, -1]))
+        out.append(f"G{draw(st.sampled_from([2, 3]))} X{ex:g} Y{ey:g} R{r:g}")
+        x, y = ex, ey
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(["", "G20", "G10 L2 P1 X1 R20", "G18", "G19"]), r_arcs())
+def test_radius_arcs_fast_equals_slow(preamble, arcs):
+    slow, fast = both("\n".join(["G1 F100", preamble, *arcs]) + "\n")
+    if isinstance(slow, str) or isinstance(fast, str):
+        assert slow == fast
+        return
     for k in FIELDS:
         np.testing.assert_allclose(getattr(fast, k), getattr(slow, k), rtol=1e-9, atol=1e-12, err_msg=k)
