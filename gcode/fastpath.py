@@ -1,9 +1,9 @@
 """The vectorised common path: runs of plain G0/G1/G2/G3 lines interpreted with numpy.
 
-CAM output is mostly lines like ``G1 X1.25 Y-3.5 Z-.5 F1200``.  The whole text is
-classified once with byte-level numpy operations: a line is *plain* when it has
-only the words N (first), G0-G3, X Y Z A B C I J K R F (E in Marlin) with plain numbers,
-each letter once, and no comments.  A run of plain lines is then executed in
+CAM output is mostly lines like ``G1 X1.25 Y-3.5 Z-.5 F1200``.  The text is
+classified a window at a time with byte-level numpy operations: a line is *plain*
+when, comments dropped, it has only the words N (first), G0-G3, X Y Z A B C I J
+K R F (E in Marlin) with plain numbers, each letter once.  A run of plain lines is then executed in
 one go: modal motion and feed forward-filled, absolute or incremental targets,
 arcs in any plane with LinuxCNC's radius check, G93 inverse time, the active
 offsets and rotation.  It
@@ -19,6 +19,8 @@ import warnings
 import numpy as np
 
 from .arcs import linuxcnc_radius_check
+from .errors import LineError
+from .lexer import split_comments
 from .modal import MM, PLANES
 from .toolpath import ARC, LINEAR, RAPID
 
@@ -91,7 +93,7 @@ class _Window:
         self.letters = letters
         self.plain = np.zeros(n, dtype=bool)
         self.run_end = np.zeros(n, dtype=np.int64)
-        b = np.frombuffer(text.encode("ascii", "replace"), np.uint8)
+        b = _blank_comments(text, np.frombuffer(text.encode("ascii", "replace"), np.uint8))
         # (np.take: a gather several times faster than fancy indexing here)
         isnum = _NUMCH.take(b)
         # marks: every letter, newline or stray character; a number belongs to the mark before it
@@ -163,6 +165,30 @@ class _Window:
         self.plain = plain
         brk = np.append(np.flatnonzero(~plain), n)
         self.run_end = brk[np.searchsorted(brk, np.arange(n))]
+
+
+def _blank_comments(text: str, b: np.ndarray) -> np.ndarray:
+    """Comments turned into spaces, as the lexer drops them; a line whose comments could be
+    a message (a comma in one) or are malformed keeps them, so it is not plain."""
+    at = np.flatnonzero((b == 40) | (b == 59))
+    if not at.size:
+        return b
+    nl = np.flatnonzero(b == 10)
+    out = b.copy()
+    for j in np.unique(np.searchsorted(nl, at)).tolist():
+        s0 = int(nl[j - 1]) + 1 if j else 0
+        raw = text[s0:int(nl[j])]
+        try:
+            code, comments = split_comments(raw)
+        except LineError:
+            continue
+        if any("," in c for c, _ in comments):
+            continue
+        line = bytearray(b" " * len(raw))
+        for piece, col in code:
+            line[col - 1:col - 1 + len(piece)] = piece.encode("ascii", "replace")
+        out[s0:s0 + len(raw)] = np.frombuffer(bytes(line), np.uint8)
+    return out
 
 
 def _execute(it, win: _Window, a: int, b: int):

@@ -28,6 +28,11 @@ def plain_line(draw):
         words.append(f"{letter}{v.lstrip('-') if letter == 'F' else v}")
     if draw(st.integers(0, 9)) == 0:
         words.insert(0, f"N{draw(st.integers(1, 999))}")
+    if draw(st.integers(0, 5)) == 0:    # comments: dropped, or a message, or malformed
+        words.insert(draw(st.integers(0, len(words))),
+                     draw(st.sampled_from(["(note)", "(MSG, hi)", "(x (y) z)", "(open", "()"])))
+    if draw(st.integers(0, 7)) == 0:
+        words.append(draw(st.sampled_from(["; done", ";(MSG,x)", ";"])))
     return draw(st.sampled_from([" ", "", "  "])).join(words)
 
 
