@@ -58,24 +58,25 @@ def interval_bounds(slope, curv, curv3, programmed, vmax, amax, jmax) -> Interva
     and its programmed speed (k,) (inf for rapids).
 
     The speed cap V leaves each joint at least ACCEL_SHARE of its acceleration
-    and JERK_SHARE of its jerk for the path's own acceleration and jerk; then
-    A and J get whatever the curvature terms leave at speed V (all of it on a
-    straight line).
+    for the path's own acceleration, and at least JERK_SHARE of its jerk beside
+    the curvature term of order ṡ³.  The path acceleration A then takes what the
+    curvature leaves at speed V, and is lowered so that the cross term 3q''ṡs̈
+    keeps within JERK_SHARE (accelerate gently on a curve rather than crawl
+    round it); the path jerk J takes what is left of the jerk bound.
     """
     with np.errstate(divide="ignore", invalid="ignore"):
-        A_share = np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf).min(axis=1)
         caps = np.stack([
             np.broadcast_to(programmed[:, None], slope.shape),
             np.where(slope > 0, vmax / slope, np.inf),
             np.where(curv > 0, np.sqrt((1 - ACCEL_SHARE) * amax / curv), np.inf),
-            np.minimum(np.where(curv3 > 0, np.cbrt(JERK_SHARE * jmax / curv3), np.inf),
-                       np.where(curv > 0, JERK_SHARE * jmax / (3 * curv * A_share[:, None]), np.inf)),
+            np.where(curv3 > 0, np.cbrt(JERK_SHARE * jmax / curv3), np.inf),
         ])  # (4, k, n)
         per_reason = caps.min(axis=2)
         V = per_reason.min(axis=0)
         Vc = np.where(np.isfinite(V), V, 0.0)[:, None]
         A = np.where(slope > 0, (amax - curv * Vc ** 2) / slope, np.inf).min(axis=1)
-        A = np.maximum(A, A_share)
+        A = np.maximum(A, np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf).min(axis=1))
+        A = np.minimum(A, np.where(curv * Vc > 0, JERK_SHARE * jmax / (3 * curv * Vc), np.inf).min(axis=1))
         J = np.where(slope > 0, (jmax - curv3 * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope, np.inf).min(axis=1)
         J = np.maximum(J, np.where(slope > 0, JERK_SHARE * jmax / slope, np.inf).min(axis=1))
     reason = per_reason.argmin(axis=0)
@@ -84,11 +85,14 @@ def interval_bounds(slope, curv, curv3, programmed, vmax, amax, jmax) -> Interva
     return IntervalBounds(V, A, J, reason, joint)
 
 
-def planning_units(row: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """Unit of each via interval: runs of one toolpath row whose speed caps stay within
-    a factor UNIT_SPREAD, so one slow spot does not slow a whole segment."""
-    band = np.floor(np.log(np.clip(V, 1e-12, 1e12)) / np.log(UNIT_SPREAD))
-    new = (row[1:] != row[:-1]) | (band[1:] != band[:-1])
+def planning_units(row: np.ndarray, ib: IntervalBounds) -> np.ndarray:
+    """Unit of each via interval: runs of one toolpath row whose speed cap, path
+    acceleration and path jerk each stay within a factor UNIT_SPREAD, so that one
+    tight spot does not hold back a whole segment."""
+    new = row[1:] != row[:-1]
+    for x in (ib.V, ib.A, ib.J):
+        band = np.floor(np.log(np.clip(x, 1e-12, 1e12)) / np.log(UNIT_SPREAD))
+        new |= band[1:] != band[:-1]
     return np.concatenate([[0], np.cumsum(new)])
 
 

@@ -30,7 +30,9 @@ PATH_RATE = 1000.0
 POINTS_PER_PIECE = 5
 #: Runs of the toolpath searched ahead of the current one when matching a line (program order).
 LOOKAHEAD_RUNS = 64
-#: Arc parameters tried besides the ends and the angular matches, and Newton steps after.
+#: On arcs whose height or radius changes by more than STEEP of the radius (per radian, for the
+#: height), these parameters are tried besides the ends and angular matches; Newton steps after.
+STEEP = 1e-3
 GRID_S = np.linspace(0.0, 1.0, 33)[1:-1]
 NEWTON_STEPS = 6
 #: Samples per chunk of forward kinematics.
@@ -187,7 +189,8 @@ class SegmentGeometry:
 
     def _helix_distance(self, p: np.ndarray, i: np.ndarray) -> np.ndarray:
         """min over s in [0, 1] of |P(s) - p| for arc i: the best of the ends, the angular matches on
-        the turns nearest in height and a grid in s, refined by safeguarded Newton on |P(s) - p|²."""
+        the turns nearest in height (and, on steep helices and spirals, a grid in s), refined by
+        safeguarded Newton on |P(s) - p|²."""
         g = self.arcs
         a, c, u, w = g.axis[i], g.center[i], g.u0p[i], g.w0[i]
         r0 = np.where(g.r0[i] > 0, g.r0[i], 1.0)
@@ -201,29 +204,32 @@ class SegmentGeometry:
         k_lo, k_hi = np.ceil(-psi / turn), np.floor((theta - psi) / turn)
         k0 = np.where(np.abs(dh) > 1e-15, np.round((sh * theta - psi) / turn), 0.0)
         k0 = np.clip(k0, k_lo, np.maximum(k_hi, k_lo))
-        cands = [np.zeros_like(hp), np.ones_like(hp)]
-        cands += [np.clip((psi + turn * (k0 + dk)) / theta, 0.0, 1.0) for dk in (-1, 0, 1)]
 
-        def point(s, order=0):
-            phi = s * theta
+        def point(s, rows=slice(None), order=0):
+            phi = s * theta[rows]
             cs, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
-            rho = ((g.r0[i] + s * dr) / r0)[:, None]
-            radial, dradial = u * cs + w * sn, w * cs - u * sn
+            rho = ((g.r0[i][rows] + s * dr[rows]) / r0[rows])[:, None]
+            radial, dradial = u[rows] * cs + w[rows] * sn, w[rows] * cs - u[rows] * sn
             if order == 0:
-                return c + a * (h0 + s * dh)[:, None] + rho * radial
+                return c[rows] + a[rows] * (h0[rows] + s * dh[rows])[:, None] + rho * radial
             d1 = a * dh[:, None] + (dr / r0)[:, None] * radial + rho * theta[:, None] * dradial
             d2 = 2 * (dr / r0 * theta)[:, None] * dradial - rho * (theta ** 2)[:, None] * radial
             return d1, d2
 
-        cands += [np.full_like(hp, frac) for frac in GRID_S]  # a steep helix's nearest point may sit off the angular match
-        cands = np.stack(cands)
+        cands = np.stack([np.zeros_like(hp), np.ones_like(hp)]
+                         + [np.clip((psi + turn * (k0 + dk)) / theta, 0.0, 1.0) for dk in (-1, 0, 1)])
         dist = np.stack([np.linalg.norm(point(s) - p, axis=1) for s in cands])
-        pick = np.argmin(dist, axis=0)
-        s = np.take_along_axis(cands, pick[None, :], axis=0)[0]
+        s = np.take_along_axis(cands, np.argmin(dist, axis=0)[None, :], axis=0)[0]
         best = dist.min(axis=0)
-        for _ in range(NEWTON_STEPS):  # safeguarded Newton on f(s) = |P(s) - p|²: keep only steps that descend
+        # a steep helix or spiral's nearest point may sit off the angular match: try a grid in s too
+        steep = np.flatnonzero((np.abs(dh) > STEEP * g.r0[i] * theta) | (np.abs(dr) > STEEP * g.r0[i]))
+        for frac in GRID_S if steep.size else ():
+            d = np.linalg.norm(point(np.full(steep.size, frac), steep) - p[steep], axis=1)
+            better = d < best[steep]
+            s[steep[better]], best[steep[better]] = frac, d[better]
+        for _ in range(NEWTON_STEPS):  # safeguarded Newton: keep only steps that descend
             e = point(s) - p
-            d1, d2 = point(s, 1)
+            d1, d2 = point(s, order=1)
             f1 = np.einsum("ij,ij->i", e, d1)
             f2 = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", e, d2)
             step = np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), np.sign(f1) * 0.01)

@@ -108,7 +108,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     programmed = np.where(np.isfinite(feed) & (feed > 0), feed, np.inf)
     ib = interval_bounds(slope, curv, curv3, programmed, limits.velocity, ACCEL_MARGIN * limits.acceleration,
                          JERK_MARGIN * limits.jerk)
-    unit = planning_units(row, ib.V)  # unit of each interval
+    unit = planning_units(row, ib)  # unit of each interval
     n_units = int(unit[-1]) + 1
     edges = np.concatenate([[0], np.flatnonzero(np.diff(unit)) + 1, [m - 1]])  # via index of each junction
     bounds = unit_bounds(ib, programmed, unit, n_units)

@@ -25,9 +25,12 @@ def test_caps_and_reasons():
 
 
 def test_units_split_where_caps_change():
-    row = np.array([0, 0, 0, 0, 1, 1])
-    V = np.array([0.02, 0.02, 0.001, 0.021, 0.02, 0.02])
-    assert list(planning_units(row, V)) == [0, 0, 1, 2, 3, 3]
+    from planner.lookahead import IntervalBounds
+    row = np.array([0, 0, 0, 0, 1, 1, 1])
+    V = np.array([0.02, 0.02, 0.001, 0.021, 0.02, 0.02, 0.02])
+    A = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.2])
+    ib = IntervalBounds(V, A, np.full(7, 10.0), np.zeros(7, int), np.zeros(7, int))
+    assert list(planning_units(row, ib)) == [0, 0, 1, 2, 3, 3, 4]
 
 
 def ruckig_distance(v0, v1, A, J):

@@ -1,0 +1,72 @@
+"""What compile does with hard programs: feed unreachable near a singularity, G61 against G64 P."""
+import numpy as np
+import pytest
+
+from ik import load_machine
+from nctraj.pipeline import CompileOptions, compile_program
+
+NEAR_SHOULDER_SINGULARITY = """(a fast line passing 6 cm from the UR5's shoulder axis)
+G21 G90 G17
+G0 Z20
+G0 X-100 Y-60
+G1 Z10 F3000
+G1 X-330 F30000
+G0 Z30
+M2
+"""
+
+
+def test_feed_unreachable_near_singularity_is_slowed_not_violated():
+    m = load_machine("ur5")
+    r = compile_program("near_singularity.nc", m, CompileOptions(topp_bound=False), text=NEAR_SHOULDER_SINGULARITY)
+    assert r.report.ok, r.report.violations[:3]
+    slow = {s.line: s for s in r.slowdowns}
+    assert 6 in slow
+    assert slow[6].joint == "shoulder_pan_joint" and slow[6].speed < 0.5 * 0.5
+    # the tool really is slower than F there, and no joint exceeds its limits
+    t = np.linspace(0, r.trajectory.duration, 20000)
+    on6 = r.trajectory.line_at(t) == 6
+    q, qd = r.trajectory.evaluate(t[on6]), r.trajectory.evaluate(t[on6], 1)
+    speed = np.linalg.norm(np.gradient(m.tool_position(q), t[on6], axis=0), axis=1)
+    assert speed.max() < 0.5 * 0.9
+    assert np.all(np.abs(qd) <= m.limits.velocity * (1 + 1e-6))
+
+
+CORNER = """G21 G90 G17 G94
+G0 X10 Y10 Z0
+G1 X40 F1200 {mode}
+G1 X{x2} Y{y2}
+G1 X{x3} Y{y3}
+M2
+"""
+
+
+def corner_program(mode):
+    # two 40° turns: gentle enough to blend
+    a = np.deg2rad(40.0)
+    x2, y2 = 40 + 30 * np.cos(a), 10 + 30 * np.sin(a)
+    x3, y3 = x2 + 30 * np.cos(2 * a), y2 + 30 * np.sin(2 * a)
+    return CORNER.format(mode=mode, x2=f"{x2:.4f}", y2=f"{y2:.4f}", x3=f"{x3:.4f}", y3=f"{y3:.4f}")
+
+
+@pytest.mark.parametrize("machine", ["mill3", "ur5"])
+def test_g61_stops_at_corners_and_g64_p_blends_within_p(machine):
+    m = load_machine(machine)
+    exact = compile_program("g61.nc", m, CompileOptions(topp_bound=False), text=corner_program("G61"))
+    blend = compile_program("g64.nc", m, CompileOptions(topp_bound=False), text=corner_program("G64 P0.1"))
+    assert exact.report.ok and blend.report.ok
+    corner = np.array([0.040, 0.010, 0.0])
+
+    def at_corner(r):
+        t = np.linspace(0, r.trajectory.duration, 40000)
+        tip = m.tool_position(r.trajectory.evaluate(t))
+        k = np.argmin(np.linalg.norm(tip - corner, axis=1))
+        speed = np.linalg.norm(np.gradient(tip, t, axis=0), axis=1)
+        return np.linalg.norm(tip[k] - corner), speed[k]
+
+    d_exact, v_exact = at_corner(exact)
+    d_blend, v_blend = at_corner(blend)
+    assert d_exact < 1e-6 and v_exact < 1e-3          # G61: through the corner point, at rest
+    assert 1e-5 < d_blend <= 1e-4 * (1 + 1e-3)         # G64 P0.1: rounds the corner by at most 0.1 mm
+    assert v_blend > 2e-3                              # without stopping
+    assert blend.trajectory.duration < exact.trajectory.duration
