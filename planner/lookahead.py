@@ -153,15 +153,17 @@ def reachable(v0: float, L: float, A: float, J: float) -> float:
 def junction_speeds(limit: np.ndarray, L: np.ndarray, A: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Speeds at the u+1 unit junctions, each at most ``limit``, such that every unit can
     change from its start to its end speed within its length; and where look-ahead lowered them."""
-    v = np.array(limit, float)
-    lowered = np.zeros(v.size, bool)
-    Lm = L * (1.0 - DISTANCE_MARGIN)
-    for u in range(L.size - 1, -1, -1):  # backward: able to slow down for what comes
-        r = reachable(v[u + 1], Lm[u], A[u], J[u])
-        if r < v[u]:
-            v[u], lowered[u] = r, True
-    for u in range(L.size):  # forward: able to speed up from what came
-        r = reachable(v[u], Lm[u], A[u], J[u])
-        if r < v[u + 1]:
-            v[u + 1], lowered[u + 1] = r, True
-    return v, lowered
+    v = np.array(limit, float).tolist()
+    lowered = np.zeros(len(v), bool)
+    Lm, A, J = (L * (1.0 - DISTANCE_MARGIN)).tolist(), np.asarray(A).tolist(), np.asarray(J).tolist()
+    for u in range(len(Lm) - 1, -1, -1):  # backward: able to slow down for what comes
+        if v[u] > v[u + 1]:  # (a unit never needs room to keep or gain speed going backwards)
+            r = reachable(v[u + 1], Lm[u], A[u], J[u])
+            if r < v[u]:
+                v[u], lowered[u] = r, True
+    for u in range(len(Lm)):  # forward: able to speed up from what came
+        if v[u + 1] > v[u]:
+            r = reachable(v[u], Lm[u], A[u], J[u])
+            if r < v[u + 1]:
+                v[u + 1], lowered[u + 1] = r, True
+    return np.asarray(v), lowered

@@ -33,6 +33,8 @@ LOOKAHEAD_RUNS = 64
 #: On arcs whose height or radius changes by more than STEEP of the radius (per radian, for the
 #: height), these parameters are tried besides the ends and angular matches; Newton steps after.
 STEEP = 1e-3
+#: Arcs whose height and radius change by less than CIRCLE of the radius are circles (no Newton).
+CIRCLE = 1e-9
 GRID_S = np.linspace(0.0, 1.0, 33)[1:-1]
 NEWTON_STEPS = 6
 #: Samples per chunk of forward kinematics.
@@ -212,8 +214,8 @@ class SegmentGeometry:
             radial, dradial = u[rows] * cs + w[rows] * sn, w[rows] * cs - u[rows] * sn
             if order == 0:
                 return c[rows] + a[rows] * (h0[rows] + s * dh[rows])[:, None] + rho * radial
-            d1 = a * dh[:, None] + (dr / r0)[:, None] * radial + rho * theta[:, None] * dradial
-            d2 = 2 * (dr / r0 * theta)[:, None] * dradial - rho * (theta ** 2)[:, None] * radial
+            d1 = a[rows] * dh[rows, None] + (dr / r0)[rows, None] * radial + rho * theta[rows, None] * dradial
+            d2 = 2 * (dr / r0 * theta)[rows, None] * dradial - rho * (theta[rows] ** 2)[:, None] * radial
             return d1, d2
 
         cands = np.stack([np.zeros_like(hp), np.ones_like(hp)]
@@ -227,18 +229,23 @@ class SegmentGeometry:
             d = np.linalg.norm(point(np.full(steep.size, frac), steep) - p[steep], axis=1)
             better = d < best[steep]
             s[steep[better]], best[steep[better]] = frac, d[better]
-        for _ in range(NEWTON_STEPS):  # safeguarded Newton: keep only steps that descend
-            e = point(s) - p
-            d1, d2 = point(s, order=1)
+        # on a circle the angular match is the foot; elsewhere refine by safeguarded Newton (descent only)
+        bent = np.flatnonzero((np.abs(dh) > CIRCLE * g.r0[i] * theta) | (np.abs(dr) > CIRCLE * g.r0[i]))
+        for _ in range(NEWTON_STEPS if bent.size else 0):
+            sb, pb = s[bent], p[bent]
+            e = point(sb, bent) - pb
+            d1, d2 = point(sb, bent, order=1)
             f1 = np.einsum("ij,ij->i", e, d1)
             f2 = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", e, d2)
             step = np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), np.sign(f1) * 0.01)
             for _halving in range(3):
-                trial = np.clip(s - step, 0.0, 1.0)
-                d = np.linalg.norm(point(trial) - p, axis=1)
-                down = d < best
-                s, best = np.where(down, trial, s), np.where(down, d, best)
+                trial = np.clip(sb - step, 0.0, 1.0)
+                d = np.linalg.norm(point(trial, bent) - pb, axis=1)
+                down = d < best[bent]
+                sb = np.where(down, trial, sb)
+                best[bent] = np.where(down, d, best[bent])
                 step = np.where(down, 0.0, 0.5 * step)
+            s[bent] = sb
         return best
 
 

@@ -37,7 +37,7 @@ REPAIR_ROUNDS = 6
 ACCEL_MARGIN = 0.98
 JERK_MARGIN = 0.9
 #: Knots of the joint trajectory are at least this far apart (s), stops excepted.
-KNOT_GAP = 2e-4
+KNOT_GAP = 2e-5
 #: Each repair lowers a bound a little more than the excess itself.
 REPAIR_MARGIN = 0.97
 
