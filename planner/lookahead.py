@@ -53,7 +53,7 @@ class IntervalBounds:
     joint: np.ndarray
 
 
-def interval_bounds(slope, curv, curv3, programmed, vmax, amax, jmax) -> IntervalBounds:
+def interval_bounds(slope, curv, curv3, curv3_peak, programmed, vmax, amax, jmax) -> IntervalBounds:
     """Bounds of each via interval from its largest |q'|, |q''|, |q'''| per joint (k, n)
     and its programmed speed (k,) (inf for rapids).
 
@@ -62,7 +62,9 @@ def interval_bounds(slope, curv, curv3, programmed, vmax, amax, jmax) -> Interva
     the curvature term of order ṡ³.  The path acceleration A then takes what the
     curvature leaves at speed V, and is lowered so that the cross term 3q''ṡs̈
     keeps within JERK_SHARE (accelerate gently on a curve rather than crawl
-    round it); the path jerk J takes what is left of the jerk bound.
+    round it); the path jerk J takes what is left of the jerk bound beside the
+    spline's peak third derivative ``curv3_peak`` (the speed cap uses its mean
+    ``curv3``, about which the quintic wiggles).
     """
     with np.errstate(divide="ignore", invalid="ignore"):
         caps = np.stack([
@@ -77,7 +79,8 @@ def interval_bounds(slope, curv, curv3, programmed, vmax, amax, jmax) -> Interva
         A = np.where(slope > 0, (amax - curv * Vc ** 2) / slope, np.inf).min(axis=1)
         A = np.maximum(A, np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf).min(axis=1))
         A = np.minimum(A, np.where(curv * Vc > 0, JERK_SHARE * jmax / (3 * curv * Vc), np.inf).min(axis=1))
-        J = np.where(slope > 0, (jmax - curv3 * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope, np.inf).min(axis=1)
+        J = np.where(slope > 0, (jmax - curv3_peak * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope,
+                     np.inf).min(axis=1)
         J = np.maximum(J, np.where(slope > 0, JERK_SHARE * jmax / slope, np.inf).min(axis=1))
     reason = per_reason.argmin(axis=0)
     k = np.arange(slope.shape[0])

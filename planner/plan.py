@@ -31,7 +31,7 @@ METHODS = ("double-s", "ruckig", "lfpb", "cubic", "quintic", "toppra")
 #: jerk is reported, not repaired.
 JERK_FREE = ("lfpb", "cubic")
 #: Rounds of lowering a unit's bounds where the check finds a limit exceeded.
-REPAIR_ROUNDS = 6
+REPAIR_ROUNDS = 10
 #: Shares of the acceleration and jerk bounds planned for; the rest absorbs the
 #: quintics' departure from q(s(t)) between knots (a few % of jerk at phase switches).
 ACCEL_MARGIN = 0.98
@@ -39,7 +39,7 @@ JERK_MARGIN = 0.9
 #: Knots of the joint trajectory are at least this far apart (s), stops excepted.
 KNOT_GAP = 2e-5
 #: Each repair lowers a bound a little more than the excess itself.
-REPAIR_MARGIN = 0.97
+REPAIR_MARGIN = 0.9
 
 
 @dataclass(frozen=True)
@@ -82,15 +82,15 @@ def path_positions(jp: JointPath) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(np.where(dp > 0, dp, dr))])
 
 
-def _interval_magnitudes(sp: PathSpline) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _interval_magnitudes(sp: PathSpline) -> tuple[np.ndarray, ...]:
     """Largest |q'|, |q''| of each joint over each interval (ends and middle), and the mean
-    third derivative (the change of q'' over the interval: the quintic's own wiggles
-    about it are left to the dense check and repair)."""
+    third derivative (the change of q'' over the interval) and its peak (the quintic
+    wiggles about the mean)."""
     h = np.diff(sp.s)
     probes = [sp.evaluate(sp.s[:-1] + f * h, np.arange(h.size)) for f in (0.0, 0.5, 1.0)]
-    slope, curv = (np.max([np.abs(p[k]) for p in probes], axis=0) for k in (1, 2))
+    slope, curv, curv3_peak = (np.max([np.abs(p[k]) for p in probes], axis=0) for k in (1, 2, 3))
     curv3 = np.abs(sp.c_in - sp.c_out) / np.where(h > 0, h, np.inf)[:, None]
-    return slope, curv, curv3
+    return slope, curv, curv3, curv3_peak
 
 
 def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions()) -> Plan:
@@ -102,12 +102,12 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     if m < 2 or s[-1] <= 0:
         return _still(jp)
     sp = path_spline(jp.q, jp.dq_ds, s)
-    slope, curv, curv3 = _interval_magnitudes(sp)
+    slope, curv, curv3, curv3_peak = _interval_magnitudes(sp)
     row = via.segment[1:]
     feed = via.feed[1:]
     programmed = np.where(np.isfinite(feed) & (feed > 0), feed, np.inf)
-    ib = interval_bounds(slope, curv, curv3, programmed, limits.velocity, ACCEL_MARGIN * limits.acceleration,
-                         JERK_MARGIN * limits.jerk)
+    ib = interval_bounds(slope, curv, curv3, curv3_peak, programmed, limits.velocity,
+                         ACCEL_MARGIN * limits.acceleration, JERK_MARGIN * limits.jerk)
     unit = planning_units(row, ib)  # unit of each interval
     n_units = int(unit[-1]) + 1
     edges = np.concatenate([[0], np.flatnonzero(np.diff(unit)) + 1, [m - 1]])  # via index of each junction
