@@ -2,10 +2,9 @@
 
 Per piece of degree ≤ 5: the jerk is at most quadratic, so its peak is at an
 end or at the vertex; the acceleration at most cubic, its peak at an end or a
-root of the (quadratic) jerk; the velocity peak is taken at the ends, the roots
-of the acceleration found by sampling it finely.  Exact for the quantities
-that matter most here (jerk, acceleration), vectorised over all pieces; the
-independent report still comes from planner.verify.
+root of the (quadratic) jerk; the velocity, the smoothest of the three, is
+taken at the ends and the middle.  Vectorised over all pieces; the independent
+report still comes from planner.verify, which samples densely.
 """
 from __future__ import annotations
 
@@ -13,14 +12,16 @@ import numpy as np
 
 from planner.trajectory import Trajectory
 
-VELOCITY_SAMPLES = 9
+VELOCITY_SAMPLES = 3
 
 
 def _poly(c: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Evaluate ascending coefficients c (P, K, n) at x (P, m) → (P, m, n)."""
-    out = np.zeros(x.shape + (c.shape[2],))
-    for k in range(c.shape[1] - 1, -1, -1):
-        out = out * x[..., None] + c[:, None, k, :]
+    """Evaluate ascending coefficients c (P, K, n) at x (P, m) → (P, m, n) (Horner, in place)."""
+    out = np.repeat(c[:, None, -1, :], x.shape[1], axis=1)
+    xs = x[..., None]
+    for k in range(c.shape[1] - 2, -1, -1):
+        out *= xs
+        out += c[:, None, k, :]
     return out
 
 
