@@ -31,11 +31,12 @@ POINTS_PER_PIECE = 5
 #: Runs of the toolpath searched ahead of the current one when matching a line (program order).
 LOOKAHEAD_RUNS = 64
 #: On arcs whose height or radius changes by more than STEEP of the radius (per radian, for the
-#: height), these parameters are tried besides the ends and angular matches; Newton steps after.
+#: height), a grid of GRID_PER_TURN points per turn (at most GRID_MAX) is tried besides the ends
+#: and angular matches.  Arcs whose height and radius change by less than CIRCLE of the radius
+#: are circles: the angular match is the foot; the others are refined by NEWTON_STEPS steps.
 STEEP = 1e-3
-#: Arcs whose height and radius change by less than CIRCLE of the radius are circles (no Newton).
+GRID_PER_TURN, GRID_MAX = 8, 64
 CIRCLE = 1e-9
-GRID_S = np.linspace(0.0, 1.0, 33)[1:-1]
 NEWTON_STEPS = 6
 #: Samples per chunk of forward kinematics.
 CHUNK = 50_000
@@ -225,7 +226,8 @@ class SegmentGeometry:
         best = dist.min(axis=0)
         # a steep helix or spiral's nearest point may sit off the angular match: try a grid in s too
         steep = np.flatnonzero((np.abs(dh) > STEEP * g.r0[i] * theta) | (np.abs(dr) > STEEP * g.r0[i]))
-        for frac in GRID_S if steep.size else ():
+        n_grid = int(min(GRID_MAX, GRID_PER_TURN * np.ceil(theta[steep].max() / turn))) if steep.size else 0
+        for frac in np.linspace(0.0, 1.0, n_grid + 2)[1:-1]:
             d = np.linalg.norm(point(np.full(steep.size, frac), steep) - p[steep], axis=1)
             better = d < best[steep]
             s[steep[better]], best[steep[better]] = frac, d[better]
@@ -245,6 +247,8 @@ class SegmentGeometry:
                 sb = np.where(down, trial, sb)
                 best[bent] = np.where(down, d, best[bent])
                 step = np.where(down, 0.0, 0.5 * step)
+                if not step.any():
+                    break
             s[bent] = sb
         return best
 

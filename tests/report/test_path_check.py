@@ -147,4 +147,4 @@ def test_helix_and_spiral_distance_matches_a_brute_force_search(make_toolpath, r
     step = np.linalg.norm(np.diff(curve[:2], axis=0))
     assert exact <= brute + 1e-12  # never farther than a point of the curve
     # the grid point nearest the true foot is at most step/2 away along the curve
-    assert brute - exact <= step ** 2 * (1 / (8 * max(brute, 1e-9)) + 4 / max(min(r0, r1), 1e-3)) + 1e-12
+    assert brute <= np.hypot(exact, step / 2) * (1 + 1e-6) + 1e-12
