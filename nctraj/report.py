@@ -16,7 +16,7 @@ from planner.verify import QUANTITIES, Report, Violation
 
 UNITS = {"position": "", "velocity": "/s", "acceleration": "/s²", "jerk": "/s³", "torque": ""}
 #: Tool quantities are shown in millimetres: (scale, unit).
-TOOL_UNITS = {"feed": (1e3, "mm/s"), "path": (1e3, "mm"), "collision": (1e3, "mm inside")}
+TOOL_UNITS = {"feed": (1e3, "mm/s"), "path": (1e3, "mm"), "collision": (1e3, "mm through the stock")}
 #: Violations listed in the terminal table (the JSON report has them all), and worst lines shown.
 MAX_LISTED = 20
 WORST_LINES = 5
@@ -66,7 +66,7 @@ def violation_value(v: Violation) -> tuple[str, str]:
     if v.quantity in TOOL_UNITS:
         scale, unit = TOOL_UNITS[v.quantity]
         if v.quantity == "collision":
-            return f"{scale * v.value:.3g} {unit}", "stock"
+            return f"{scale * v.value:.3g} {unit}", "0 mm"
         return f"{scale * v.value:.4g} {unit}", f"{scale * v.limit:.4g} {unit}"
     return f"{v.value:+.4g}{UNITS[v.quantity]}", f"{v.limit:.4g}"
 
