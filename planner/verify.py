@@ -40,10 +40,15 @@ class Violation:
     value: float
     limit: float
     line: int
+    #: position only: the width of the joint's range, so that the ratio reads like peak_ratio
+    span: float = 0.0
 
     @property
     def ratio(self) -> float:
-        """|value| / |limit|; inf for a limit of 0 (stock collisions: any depth is too much)."""
+        """|value| / |limit|; for a position 2|x - mid| / span (1 at either bound, as peak_ratio);
+        inf for a limit of 0 (stock collisions: any depth is too much)."""
+        if self.quantity == "position" and self.span > 0:
+            return 1.0 + 2.0 * abs(self.value - self.limit) / self.span
         return abs(self.value) / abs(self.limit) if self.limit else float("inf")
 
     def to_dict(self) -> dict:
@@ -273,7 +278,9 @@ class _Accumulator:
             self.open[key] = entry
 
     def report(self, names, duration) -> Report:
-        vs = sorted((Violation(names[r[0]], r[1], r[2], r[3], abs(r[4]) if r[1] != "position" else r[4], r[6])
+        span = self.limits.position[:, 1] - self.limits.position[:, 0]
+        vs = sorted((Violation(names[r[0]], r[1], r[2], r[3], abs(r[4]) if r[1] != "position" else r[4], r[6],
+                               float(span[r[0]]) if r[1] == "position" and np.isfinite(span[r[0]]) else 0.0)
                      for r in self.runs), key=lambda v: (v.time, v.joint))
         peaks = {q: [float(x) if np.isfinite(x) else float("nan") for x in self.peaks[q]]
                  for q in QUANTITIES if q != "torque" or self.with_torque}

@@ -178,3 +178,17 @@ def test_html_report_opens_in_headless_chromium_with_its_plots(tmp_path, make_mi
                    capture_output=True, timeout=120)
     png = shot.read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 50_000  # a page of plots, not a blank one
+
+
+def test_position_over_a_zero_bound_has_a_finite_ratio():
+    # mill3's z travels [-0.15, 0]: 3 mm above the top is 1 + 2·0.003/0.15 = 1.04 of the half range
+    t = np.linspace(0, 1, 201)
+    from planner.verify import Samples
+
+    q = np.column_stack([np.full(t.size, 0.3), np.full(t.size, 0.2), 0.003 * t])
+    report = verify(Samples(t, q, np.zeros_like(q), np.zeros_like(q), np.zeros_like(q), None, MILL.joint_names),
+                    MILL.limits)
+    pos = [v for v in report.violations if v.quantity == "position"]
+    assert len(pos) == 1 and pos[0].joint == "z" and pos[0].limit == 0.0
+    assert pos[0].ratio == pytest.approx(1.04) and pos[0].to_dict()["ratio"] == pytest.approx(1.04)
+    assert report.peak_ratio["position"][2] == pytest.approx(1.04)
