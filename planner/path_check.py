@@ -65,7 +65,8 @@ class ToolSamples:
 
 @dataclass(frozen=True)
 class LineChecks:
-    """Per G-code line with motion (struct of arrays): programmed feed (m/s, nan for rapids),
+    """Per G-code line with motion (struct of arrays): programmed feed (m/s; nan for rapids and
+    pure rotary moves, whose F is an angular rate),
     seconds on the line, seconds below the feed, tool speed max/mean, largest path deviation
     and its tolerance (m)."""
 
@@ -350,21 +351,23 @@ def check_path(traj: Trajectory, machine, tp: Toolpath, samples: ToolSamples | N
     tol_row = tp.tolerance[ts.segment]
     tol = np.where(np.isfinite(tol_row) & (tol_row > 0), tol_row, machine.default_tolerance)
     cutting = np.isin(kind, (LINEAR, ARC)) & np.isfinite(feed) & (feed > 0)
-    fast = cutting & (ts.speed > feed * (1 + feed_tol))
-    slow = cutting & (ts.speed < feed * (1 - feed_tol))
+    # a pure rotary move's F is an angular rate (LinuxCNC): the tool-tip speed is not held to it
+    timed = cutting & (tp.length() > 0)[ts.segment]
+    fast = timed & (ts.speed > feed * (1 + feed_tol))
+    slow = timed & (ts.speed < feed * (1 - feed_tol))
     off = cutting & (ts.deviation > tol)
     violations = (_per_line_violations(fast, "feed", ts.t, ts.line, ts.speed, feed)
                   + _per_line_violations(off, "path", ts.t, ts.line, ts.deviation, tol))
-    lines = _per_line(ts, kind, feed, tol, slow, cutting)
+    lines = _per_line(ts, kind, feed, tol, slow, cutting, timed)
     worst = int(lines.line[np.nanargmax(np.where(np.isin(lines.kind, (LINEAR, ARC)), lines.deviation, -1.0))]) \
         if len(lines) and np.isin(lines.kind, (LINEAR, ARC)).any() else 0
-    peak = {"feed": float(np.max(ts.speed[cutting] / feed[cutting])) if cutting.any() else float("nan"),
+    peak = {"feed": float(np.max(ts.speed[timed] / feed[timed])) if timed.any() else float("nan"),
             "path": float(np.max(ts.deviation[cutting] / tol[cutting])) if cutting.any() else float("nan")}
-    return PathCheck(lines, tuple(violations), ts, float(ts.weight[cutting].sum()), float(ts.weight[slow].sum()),
+    return PathCheck(lines, tuple(violations), ts, float(ts.weight[timed].sum()), float(ts.weight[slow].sum()),
                      float(ts.deviation[cutting].max()) if cutting.any() else 0.0, worst, peak)
 
 
-def _per_line(ts: ToolSamples, kind, feed, tol, slow, cutting) -> LineChecks:
+def _per_line(ts: ToolSamples, kind, feed, tol, slow, cutting, timed) -> LineChecks:
     moving = kind != 3  # dwells hold still
     line = ts.line[moving]
     if line.size == 0:
@@ -389,7 +392,8 @@ def _per_line(ts: ToolSamples, kind, feed, tol, slow, cutting) -> LineChecks:
     cut_k = cutting[moving]
     line_kind = np.where(peak(cut_k.astype(float)) > 0, np.where(peak((k == ARC) & cut_k) > 0, ARC, LINEAR), first_kind)
     feed_l = np.full(L, np.nan)
-    feed_l[inv[cut_k]] = feed[moving][cut_k]
+    timed_k = timed[moving]
+    feed_l[inv[timed_k]] = feed[moving][timed_k]
     return LineChecks(
         line=uniq, kind=line_kind.astype(int), feed=feed_l, time=time,
         time_below_feed=total(w * slow[moving]), speed_max=peak(ts.speed[moving]),

@@ -1,4 +1,6 @@
 """Feed and path deviation against the programmed toolpath, on the built-in mill3 (identity kinematics)."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
@@ -148,3 +150,12 @@ def test_helix_and_spiral_distance_matches_a_brute_force_search(make_toolpath, r
     assert exact <= brute + 1e-12  # never farther than a point of the curve
     # the grid point nearest the true foot is at most step/2 away along the curve
     assert brute <= np.hypot(exact, step / 2) * (1 + 1e-6) + 1e-12
+
+
+def test_pure_rotary_move_is_not_held_to_a_tool_speed(make_toolpath):
+    tp = make_toolpath([(LINEAR, [0, 0, 0], [0.01, 0, 0], 0.01, 2), (LINEAR, [0.01, 0, 0], [0.01, 0, 0], 0.5, 3)])
+    tp = replace(tp, rotary_end=np.array([[0, 0, 0], [0, 0, 1.0]]), rotary_start=np.array([[0, 0, 0], [0, 0, 0]]))
+    traj = polyline([0, 1, 3], [[0, 0, 0], [0.01, 0, 0], [0.01, 0, 0]], [2, 3])  # C turns for 2 s, the tip holds
+    check = check_path(traj, MILL, tp)
+    assert check.feed_time == pytest.approx(1.0, abs=2e-3) and check.time_below_feed < 2e-3
+    assert np.isnan(check.lines.feed[check.lines.line == 3][0]) and not check.violations
