@@ -67,7 +67,6 @@ def blend_corners(tp: Toolpath, default_tolerance: float) -> Toolpath:
     # Output order: each original row, followed by the blend of the corner after it.
     order = np.concatenate([np.arange(n), k + 0.5])
     rank = np.argsort(order, kind="stable")
-    nan3 = np.full((k.size, 3), np.nan)
 
     def col(orig, blend):
         return np.concatenate([orig, blend])[rank]

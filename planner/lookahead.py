@@ -25,9 +25,9 @@ UNIT_SPREAD = 1.25
 #: Junctions are planned this much inside the distance that would just suffice.
 DISTANCE_MARGIN = 1e-6
 
-PROGRAMMED, JOINT_VELOCITY, CURVATURE, JERK_CURVATURE, LOOKAHEAD = range(5)
+PROGRAMMED, JOINT_VELOCITY, CURVATURE, JERK_CURVATURE = range(4)
 REASONS = ("programmed feed", "joint velocity limit", "joint acceleration limit on the curve",
-           "joint jerk limit on the curve", "room to change speed")
+           "joint jerk limit on the curve")
 
 
 @dataclass(frozen=True)
@@ -153,20 +153,19 @@ def reachable(v0: float, L: float, A: float, J: float) -> float:
     return v0 + max(dv, 0.0)
 
 
-def junction_speeds(limit: np.ndarray, L: np.ndarray, A: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def junction_speeds(limit: np.ndarray, L: np.ndarray, A: np.ndarray, J: np.ndarray) -> np.ndarray:
     """Speeds at the u+1 unit junctions, each at most ``limit``, such that every unit can
-    change from its start to its end speed within its length; and where look-ahead lowered them."""
+    change from its start to its end speed within its length."""
     v = np.array(limit, float).tolist()
-    lowered = np.zeros(len(v), bool)
     Lm, A, J = (L * (1.0 - DISTANCE_MARGIN)).tolist(), np.asarray(A).tolist(), np.asarray(J).tolist()
     for u in range(len(Lm) - 1, -1, -1):  # backward: able to slow down for what comes
         if v[u] > v[u + 1]:  # (a unit never needs room to keep or gain speed going backwards)
             r = reachable(v[u + 1], Lm[u], A[u], J[u])
             if r < v[u]:
-                v[u], lowered[u] = r, True
+                v[u] = r
     for u in range(len(Lm)):  # forward: able to speed up from what came
         if v[u + 1] > v[u]:
             r = reachable(v[u], Lm[u], A[u], J[u])
             if r < v[u + 1]:
-                v[u + 1], lowered[u + 1] = r, True
-    return np.asarray(v), lowered
+                v[u + 1] = r
+    return np.asarray(v)

@@ -54,7 +54,7 @@ class Plan:
     unit_rows, unit_lines, unit_length: the toolpath row, G-code line and path length of
     each unit (a row may hold several units where
     its speed caps vary); bounds: per unit V, A, J with the
-    reason and joint setting V (planner.lookahead); lowered: units slowed by repair.
+    reason and joint setting V (planner.lookahead); repaired: units slowed by repair.
     """
 
     trajectory: Trajectory
@@ -124,7 +124,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
         V, A, J = bounds.V * scale[0], bounds.A * scale[1], bounds.J * scale[2]
         limit = np.minimum(via.speed[edges], np.concatenate([[0.0], np.minimum(V[:-1], V[1:]), [0.0]]))
         limit[via.dwell[edges] > 0] = 0.0
-        v, _ = junction_speeds(np.fmin(limit, 1e12), L, A, J)
+        v = junction_speeds(np.fmin(limit, 1e12), L, A, J)
         try:
             law = timing_law(L, v, V, A, J, s[edges[:-1]], profile)
         except TimingError as err:

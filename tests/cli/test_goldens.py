@@ -1,7 +1,6 @@
 """The sample programs compile to what samples/golden/ records (regenerate with `make goldens`)."""
 import json
 
-import numpy as np
 import pytest
 
 from nctraj.goldens import GOLDEN_MACHINES, golden_of, golden_path, sample_programs

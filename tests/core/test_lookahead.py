@@ -57,7 +57,7 @@ def test_reachable_speed_is_exactly_what_ruckig_can_do(v0, L, A, J):
 def test_junction_speeds_stop_and_respect_limits():
     L = np.full(10, 1e-3)
     limit = np.full(11, 1.0); limit[[0, -1]] = 0.0
-    v, lowered = junction_speeds(limit, L, np.full(10, 2.0), np.full(10, 50.0))
-    assert v[0] == 0 and v[-1] == 0 and lowered[1:-1].all()
+    v = junction_speeds(limit, L, np.full(10, 2.0), np.full(10, 50.0))
+    assert v[0] == 0 and v[-1] == 0 and np.all(v[1:-1] < 1.0)
     for u in range(10):  # every unit can change between its end speeds in its length
         assert ruckig_distance(min(v[u], v[u + 1]), max(v[u], v[u + 1]), 2.0, 50.0) <= L[u] * (1 + 1e-9)
