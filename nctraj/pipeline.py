@@ -93,6 +93,10 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     progress("reading the program")
     source = Path(path).read_text(errors="replace") if text is None else text
     program = gcode.parse(source, str(path), gcode.ParseOptions(dialect=options.dialect))
+    if not np.any(program.toolpath.kind != gcode.DWELL):
+        last = max(len(program.source_lines), 1)
+        raise gcode.GCodeError("the program has no motion (no G0, G1, G2 or G3 move): nothing to compile",
+                               last, 1, str(path))
     max_step = None if machine.kinematics == "cartesian" else options.max_step
     toolpath = merge_short_moves(program.toolpath, MIN_MOVE)
     # blends may eat a line whole (half for each of its corners): merge what is left

@@ -104,3 +104,11 @@ def test_unknown_machine_and_missing_file_are_clear_errors(tmp_path):
     assert r.exit_code == 1 and "nosuch" in r.output
     r = CliRunner().invoke(main, ["verify", str(tmp_path / "none.csv"), "--machine", "mill3"])
     assert r.exit_code == 1 and "none.csv" in r.output
+
+
+@pytest.mark.parametrize("text", ["", "(only a comment)\n%\n", "G4 P1\n"])
+def test_program_without_motion_is_a_clear_error(tmp_path, text):
+    path = tmp_path / "still.nc"
+    path.write_text(text)
+    r = CliRunner().invoke(main, ["compile", str(path), "--machine", "mill3"])
+    assert r.exit_code == 1 and "no motion" in r.output and "Traceback" not in r.output
