@@ -97,8 +97,12 @@ def read_trajectory_file(path, joint_names: tuple[str, ...] = ()) -> Trajectory 
         raise TrajectoryFileError(f"{path}: no such file")
     try:
         if fmt == "npz":
-            with np.load(path, allow_pickle=False) as z:
-                return Trajectory(z["breaks"], z["coeffs"], tuple(str(x) for x in z["joint_names"]), z["line"])
+            try:
+                with np.load(path, allow_pickle=False) as z:
+                    return Trajectory(z["breaks"], z["coeffs"], tuple(str(x) for x in z["joint_names"]), z["line"])
+            except (ValueError, KeyError, OSError) as err:
+                raise TrajectoryFileError(f"{path}: not an nctraj .npz trajectory (arrays breaks, coeffs, "
+                                          f"joint_names, line): {err}") from None
         if fmt == "json":
             return _read_json(path)
         return _read_csv(path, joint_names)
