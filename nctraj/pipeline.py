@@ -100,7 +100,7 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     max_step = None if machine.kinematics == "cartesian" else options.max_step
     toolpath = merge_short_moves(program.toolpath, MIN_MOVE)
     # blends may eat a line whole (half for each of its corners): merge what is left
-    toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance), MIN_MOVE)
+    toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance, options.chord_tol), MIN_MOVE)
     via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step, progress)
     progress("checking limits")
     report = verify(planned.trajectory, machine.limits, machine_torque(machine), machine.servo_rate)

@@ -25,16 +25,18 @@ MAX_TURN = np.deg2rad(60.0)
 MIN_TURN = np.deg2rad(0.5)
 
 
-def blend_corners(tp: Toolpath, default_tolerance: float) -> Toolpath:
+def blend_corners(tp: Toolpath, default_tolerance: float, reserve: float = 0.0) -> Toolpath:
     """The toolpath with every eligible line-line corner rounded within its tolerance (m).
 
-    The tolerance of a corner is that of the move arriving at it (nan: ``default_tolerance``).
+    The tolerance of a corner is that of the move arriving at it (nan:
+    ``default_tolerance``); the blend may use all of it but ``reserve``, which
+    is left for what follows (the chord and interpolation error of the via points).
     """
     n = len(tp)
     if n < 2:
         return tp
     a, b = np.arange(n - 1), np.arange(1, n)
-    tol = np.where(np.isnan(tp.tolerance[a]), default_tolerance, tp.tolerance[a])
+    tol = np.where(np.isnan(tp.tolerance[a]), default_tolerance, tp.tolerance[a]) - reserve
     u = tp.end - tp.start
     length = np.linalg.norm(u, axis=1)
     u = np.divide(u, length[:, None], out=np.zeros_like(u), where=length[:, None] > 0)

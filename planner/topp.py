@@ -9,6 +9,7 @@ jerk-limited trajectory along the same path (FIELD-NOTES: jerk costs 10–20 %).
 """
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,7 +71,7 @@ def topp_pieces(jp: JointPath, limits: JointLimits) -> list[ToppPiece]:
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
-    toppra.setup_logging("WARNING")
+    logging.getLogger("toppra").setLevel(logging.ERROR)  # its numerical warnings become our ValueError
     vlim = np.column_stack([-limits.velocity, limits.velocity])
     alim = np.vstack([np.column_stack([-limits.acceleration, limits.acceleration]), [[-UNBOUNDED, UNBOUNDED]]])
     pieces = []
