@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ik.errors import MachineError
 from ik.jointpath import JointLimits
 from ik.machine_file import MachineSpec
 from ik.se3 import rot
@@ -38,6 +39,17 @@ class Kinematics:
     @property
     def n(self) -> int:
         return len(self.joint_names)
+
+    def geometry(self, kind: str, joints: str, keys: tuple[str, ...]) -> tuple[float, ...]:
+        """The machine file's [geometry] values ``keys``, after checking that the machine has
+        the joints ``joints`` (space-separated) and every key; MachineError naming what is missing."""
+        names = joints.split()
+        missing = [k for k in keys if k not in self.spec.geometry]
+        if missing or self.n != len(names):
+            raise MachineError(self.spec.file, f"{kind} kinematics needs joints {', '.join(names)} and [geometry] "
+                                               f"{', '.join(keys)} (missing: {', '.join(missing) or 'none'}; "
+                                               f"the file has {self.n} joints)")
+        return tuple(float(self.spec.geometry[k]) for k in keys)
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """(k, 4, 4) poses of the tool_frame in the base frame."""

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ik.errors import MachineError
 from ik.kinematics.closed_form import ClosedForm
 from ik.kinematics.two_link import two_link_fk, two_link_ik, two_link_jacobian
 from ik.se3 import rot, transform
@@ -21,9 +20,7 @@ class Kinematics(ClosedForm):
 
     def __init__(self, spec, limits, frame=None):
         super().__init__(spec, limits, frame)
-        if self.n != 3 or not {"l1", "l2"} <= set(spec.geometry):
-            raise MachineError(spec.file, "planar-2r kinematics needs joints shoulder, elbow, z and [geometry] l1, l2")
-        self.l1, self.l2 = spec.geometry["l1"], spec.geometry["l2"]
+        self.l1, self.l2 = self.geometry("planar-2r", "shoulder elbow z", ("l1", "l2"))
         self.revolute = np.array([True, True, False])
 
     def fk(self, q):

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ik.errors import MachineError
 from ik.kinematics.closed_form import ClosedForm
 from ik.kinematics.two_link import two_link_fk, two_link_ik, two_link_jacobian
 from ik.se3 import rot, transform
@@ -24,10 +23,7 @@ class Kinematics(ClosedForm):
 
     def __init__(self, spec, limits, frame=None):
         super().__init__(spec, limits, frame)
-        if self.n != 4 or not {"l1", "l2", "h"} <= set(spec.geometry):
-            raise MachineError(spec.file, "scara kinematics needs 4 joints and [geometry] l1, l2, h")
-        g = spec.geometry
-        self.l1, self.l2, self.h = g["l1"], g["l2"], g["h"]
+        self.l1, self.l2, self.h = self.geometry("scara", "j1 j2 j3 j4", ("l1", "l2", "h"))
         self.revolute = np.array([True, True, False, True])
 
     def fk(self, q):

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ik.errors import MachineError
 from ik.kinematics.closed_form import ClosedForm
 from ik.se3 import inverse, rot, transform
 
@@ -29,13 +28,8 @@ class Kinematics(ClosedForm):
 
     def __init__(self, spec, limits, frame=None):
         super().__init__(spec, limits, frame)
-        missing = [g for g in GEOMETRY if g not in spec.geometry]
-        if missing or self.n != 5:
-            raise MachineError(spec.file, f"trunnion kinematics needs joints a, c, x, y, z and [geometry] "
-                                          f"{', '.join(GEOMETRY)} (missing: {', '.join(missing) or 'none'})")
-        g = spec.geometry
-        self.pivot = np.array([0.0, g["a_axis_y"], g["a_axis_z"]])
-        self.table_z = g["table_z"]
+        a_axis_y, a_axis_z, self.table_z = self.geometry("trunnion", "a c x y z", GEOMETRY)
+        self.pivot = np.array([0.0, a_axis_y, a_axis_z])
         self.revolute = np.array([True, True, False, False, False])
         self.work_R_base = inverse(spec.base_T_work)[:3, :3]
 

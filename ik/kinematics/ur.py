@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ik.errors import MachineError
 from ik.kinematics.closed_form import ClosedForm
 from ik.kinematics.dh import dh_frames, revolute_jacobian
 from ik.kinematics.two_link import two_link_ik
@@ -29,17 +28,13 @@ class Kinematics(ClosedForm):
 
     def __init__(self, spec, limits, frame=None):
         super().__init__(spec, limits, frame)
-        missing = [g for g in GEOMETRY if g not in spec.geometry]
-        if missing or self.n != 6:
-            raise MachineError(spec.file, f"ur kinematics needs 6 joints and [geometry] {', '.join(GEOMETRY)} "
-                                          f"(missing: {', '.join(missing) or 'none'})")
-        g = spec.geometry
-        self.d1, self.a2, self.a3, self.d4, self.d5, self.d6 = (g[k] for k in GEOMETRY)
+        self.d1, self.a2, self.a3, self.d4, self.d5, self.d6 = self.geometry(
+            "ur", "shoulder_pan shoulder_lift elbow wrist_1 wrist_2 wrist_3", GEOMETRY)
         self.d = np.array([self.d1, 0, 0, self.d4, self.d5, self.d6])
         self.a = np.array([0, self.a2, self.a3, 0, 0, 0])
         self.alpha = np.array([np.pi / 2, 0, 0, np.pi / 2, -np.pi / 2, 0])
         # the DH base in the URDF base frame (ur_description's base_link is turned by yaw pi)
-        self.base_T_dh = transform(rot(2, g.get("base_yaw", 0.0))[0])
+        self.base_T_dh = transform(rot(2, spec.geometry.get("base_yaw", 0.0))[0])
         self.dh_T_base = inverse(self.base_T_dh)
         self.revolute = np.ones(6, dtype=bool)
 
