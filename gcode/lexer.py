@@ -154,7 +154,8 @@ def lex_line(raw: str, letters: frozenset[str], text_mcodes: frozenset[int] = fr
         if ch == "n":
             c.fail("an N line number must start the block")
         if ch.isalpha():
-            c.fail(f"unknown word letter '{ch.upper()}'")
+            hint = " (slicer output? E is Marlin's extruder axis: use --dialect marlin)" if ch == "e" else ""
+            c.fail(f"unknown word letter '{ch.upper()}'{hint}")
         c.fail(f"unexpected character '{ch}'")
     return b
 
