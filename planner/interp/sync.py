@@ -131,6 +131,11 @@ def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, am
         if vc is not None:
             break
     if vc is None:
+        # T may sit at the very minimum of a branch of the family, where no scan brackets a root
+        edge = _family_minimum(h, v0, v1, vmax, amax, jmax, T * (1 - 1e-9))
+        if edge is not None and abs(edge[0] - T) <= 1e-9 * T:
+            vc = edge[1]
+    if vc is None:
         raise BlockedDuration(f"no double S within the limits joins the boundary states in exactly {T:g} s",
                               _next_duration(h, v0, v1, vmax, amax, jmax, T))
     Tj1, Ta = ramp(abs(vc - v0), amax, jmax)
@@ -171,8 +176,14 @@ def _duration(vc: float, h: float, v0: float, v1: float, amax: float, jmax: floa
 
 
 def _next_duration(h, v0, v1, vmax, amax, jmax, T) -> float | None:
-    """The shortest duration above T of the cruise-velocity family: the least T(vc) > T on
-    the scan, refined by golden-section search about that sample."""
+    """The shortest duration above T of the cruise-velocity family."""
+    found = _family_minimum(h, v0, v1, vmax, amax, jmax, T)
+    return None if found is None else found[0]
+
+
+def _family_minimum(h, v0, v1, vmax, amax, jmax, T) -> tuple[float, float] | None:
+    """(duration, cruise velocity): the least T(vc) > T on the scan, refined by
+    golden-section search about that sample."""
     vc = np.concatenate([vmax * _SCAN, -vmax * _SCAN])
     durations = _family(vc, h, v0, v1, amax, jmax)
     ok = np.isfinite(durations) & (durations > T)
@@ -182,15 +193,16 @@ def _next_duration(h, v0, v1, vmax, amax, jmax, T) -> float | None:
     side = vc[i] / abs(vc[i])
     k = i % _SCAN.size
     lo, hi = side * vmax * _SCAN[max(k - 1, 0)], side * vmax * _SCAN[min(k + 1, _SCAN.size - 1)]
-    best = float(durations[i])
+    best, best_vc = float(durations[i]), float(vc[i])
     g = 0.5 * (np.sqrt(5) - 1)
     for _ in range(60):
         a, b = hi - g * (hi - lo), lo + g * (hi - lo)
         fa, fb = (_duration(x, h, v0, v1, amax, jmax) for x in (a, b))
         fa, fb = (f if np.isfinite(f) and f > T else np.inf for f in (fa, fb))
-        best = min(best, fa, fb)
+        if min(fa, fb) < best:
+            best, best_vc = (fa, a) if fa < fb else (fb, b)
         if fa < fb:
             hi = b
         else:
             lo = a
-    return best
+    return best, best_vc
