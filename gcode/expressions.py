@@ -212,18 +212,25 @@ def _read_exists(c: Cursor) -> Value:
     return lambda p: float(p.exists(name))
 
 
+def read_angle_name(c: Cursor, what: str) -> str:
+    """At '<': the name up to the closing '>' (parameter and O-word names), cursor after it."""
+    end = c.s.find(">", c.pos)
+    if end < 0:
+        c.fail(f"{what} is missing its closing '>'")
+    name = c.s[c.pos + 1:end]
+    c.pos = end + 1
+    return name
+
+
 def read_parameter_ref(c: Cursor):
     """After '#': ('named', name) or ('numbered', Value giving the number)."""
     col = c.col()
     c.pos += 1
     if c.peek() == "<":
-        end = c.s.find(">", c.pos)
-        if end < 0:
-            c.fail("named parameter is missing its closing '>'")
-        name = c.s[c.pos + 1:end]
+        at = c.pos
+        name = read_angle_name(c, "named parameter")
         if not name:
-            c.fail("empty parameter name '#<>'")
-        c.pos = end + 1
+            c.fail("empty parameter name '#<>'", at)
         return ("named", name, col)
     return ("numbered", read_real(c), col)
 

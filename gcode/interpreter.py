@@ -25,6 +25,7 @@ from .nonmodal import NonModal
 from .offsets import Offsets
 from .parameters import Parameters
 from .segments import NAN, SegmentBuffer
+from .words import take
 
 _OWORD_START = re.compile(r"^[ \t]*(?:/[ \t]*)?(?:n[ \t]*[0-9.]+[ \t]*)?o", re.I | re.M)
 SUPPORTED_MOTION = {0, 10, 20, 30, 800} | set(CYCLES)
@@ -290,26 +291,18 @@ class Interpreter(ControlRunner, NonModal, Motion):
             if fm[0] == 930 and s.feed_mode != 930:
                 s.feed = 0.0
             s.feed_mode = fm[0]
-        if "f" in words:
-            f, c = words["f"]
-            if f < 0:
-                raise LineError(f"feed rate F{f:g} is negative", c)
+        f = take(words, used, "f", "feed rate")
+        if f is not None:
             s.feed = f
-            used.add("f")
         # 3 S
-        if "s" in words:
-            v, c = words["s"]
-            if v < 0:
-                raise LineError(f"spindle speed S{v:g} is negative", c)
+        v = take(words, used, "s", "spindle speed")
+        if v is not None:
             s.speed = v
-            used.add("s")
         # 4 T
-        if "t" in words:
-            v, c = words["t"]
-            if v < 0 or v != int(v):
-                raise LineError(f"tool number T{v:g} must be a non-negative integer", c)
-            s.selected_tool = int(v)
-            self._event(line, "T", v, "", pending=True)
+        v = take(words, used, "t", "tool number", integer=True)
+        if v is not None:
+            s.selected_tool = v
+            self._event(line, "T", float(v), "", pending=True)
             used.add("t")
         # 5 M6 / M61
         for code, c in mmodes.get("tool change (group 6)", []):
@@ -317,12 +310,10 @@ class Interpreter(ControlRunner, NonModal, Motion):
                 s.tool = s.selected_tool
                 self._event(line, "M6", float(s.tool), "", pending=True)
             else:
-                q = self._need(words, "q", "M61 needs Q (the tool number now in the spindle)", c)
-                if q < 0 or q != int(q):
-                    raise LineError(f"M61 Q{q:g} must be a non-negative integer", words["q"][1])
-                s.tool = s.selected_tool = int(q)
-                self._event(line, "M61", q, "", pending=True)
-                used.add("q")
+                self._need(words, "q", "M61 needs Q (the tool number now in the spindle)", c)
+                q = take(words, used, "q", "M61 tool number", integer=True)
+                s.tool = s.selected_tool = q
+                self._event(line, "M61", float(q), "", pending=True)
         # 6 spindle, 7 coolant, 8 overrides, I/O, user codes
         for group, codes in mmodes.items():
             if group.startswith("stopping") or group.startswith("tool change"):

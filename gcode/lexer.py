@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass, field
 
 from .errors import LineError
-from .expressions import Cursor, Value, read_expression, read_parameter_ref, read_real
+from .expressions import Cursor, Value, read_angle_name, read_expression, read_parameter_ref, read_real
 
 _COMMENT_START = re.compile(r"[(;]")
 _NONSPACE = re.compile(r"\S+")
@@ -164,11 +164,7 @@ def _read_oword(c: Cursor, b: Block) -> None:
     col = c.col()
     c.pos += 1
     if c.peek() == "<":
-        end = c.s.find(">", c.pos)
-        if end < 0:
-            c.fail("O-word name is missing its closing '>'")
-        label = c.s[c.pos + 1:end]
-        c.pos = end + 1
+        label = read_angle_name(c, "O-word name")
     else:
         m = re.match(r"[0-9]+", c.s[c.pos:])
         if not m:

@@ -9,6 +9,7 @@ from .errors import LineError
 from .modal import AXES, CYCLES, DEG, MM, PLANES, UVW, code_name
 from .segments import NAN, NAN3
 from .toolpath import ARC, DWELL, LINEAR, RAPID
+from .words import take
 
 
 class Motion:
@@ -163,13 +164,7 @@ class Motion:
             used.update((lu, lv))
             arcs.check_radius([x / u for x in p0], [x / u for x in p1], [x / u for x in c],
                               unit_mm, self.d.radius_rule, col)
-        turns = 1
-        if "p" in words:
-            pv, pc = words["p"]
-            if pv < 1 or pv != int(pv):
-                raise LineError(f"arc turns P{pv:g} must be a positive integer", pc)
-            turns = int(pv)
-            used.add("p")
+        turns = take(words, used, "p", "arc turns", integer=True, least=1) or 1
         angle = arcs.sweep(p0, p1, c, ccw, turns)
         c3 = list(cur)
         c3[i0], c3[i1] = c
@@ -223,13 +218,7 @@ class Motion:
                 raise LineError(f"{code_name('G', code)} needs Q (the peck depth)", col)
             peck = s.cycle_q
             used.add("q")
-        repeats = 1
-        if "l" in words:
-            lv, lc = words["l"]
-            if lv < 1 or lv != int(lv):
-                raise LineError(f"canned cycle repeat L{lv:g} must be a positive integer", lc)
-            repeats = int(lv)
-            used.add("l")
+        repeats = take(words, used, "l", "canned cycle repeat", integer=True, least=1) or 1
         cur = off.to_program(self.pos, s.coord)
         old = cur[n]
         if s.absolute:

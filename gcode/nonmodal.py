@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from .errors import LineError
 from .modal import AXES, DEG, LINEAR_AXES, code_name
+from .words import take
 
 
 class NonModal:
@@ -13,13 +14,8 @@ class NonModal:
         if code == 490:
             off.tlo = [0.0, 0.0, 0.0]
         elif code == 430:
-            h = s.tool
-            if "h" in words:
-                h, c = words["h"]
-                if h < 0 or h != int(h):
-                    raise LineError(f"H{h:g} must be a non-negative integer tool number", c)
-                used.add("h")
-            h = int(h)
+            h = take(words, used, "h", "tool length offset number", integer=True)
+            h = int(s.tool) if h is None else h
             if h == 0:
                 off.tlo = [0.0, 0.0, 0.0]
             elif not self.tools:
