@@ -1,37 +1,31 @@
 """Piecewise Hermite interpolation: cubic through (q, q̇), quintic through (q, q̇, q̈).
 
-Each interval is the notes' cubic (a2, a3 of the cubic slide; errata 3) or
-quintic (errata 2) with the end states as boundary conditions, vectorised over
-all intervals at once.  Used to join the states of a timing law into an exact
-:class:`Trajectory`, and to turn a sampled trajectory file back into one.
+Each interval is the notes' cubic or quintic (planner.interp.point_to_point,
+ERRATA 2 and 3) with the end states as boundary conditions, all intervals at
+once.  Used to join the states of a timing law into an exact
+:class:`Trajectory`, for the path spline q(s), and to turn a sampled
+trajectory file back into a trajectory.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from planner.interp.point_to_point import cubic_coefficients, quintic_coefficients
 from planner.trajectory import Trajectory
 
 
-def cubic_coefficients(T, q0, q1, v0, v1) -> np.ndarray:
-    """(k, 4, n) coefficients a0…a3 of cubics with durations T (k, 1) and end states (k, n)."""
-    h = q1 - q0
-    c = np.zeros((h.shape[0], 4, h.shape[1]))
-    c[:, 0], c[:, 1] = q0, v0
-    c[:, 2] = (3 * h - (2 * v0 + v1) * T) / T ** 2
-    c[:, 3] = (-2 * h + (v0 + v1) * T) / T ** 3
-    return c
-
-
-def quintic_coefficients(T, q0, q1, v0, v1, a0, a1) -> np.ndarray:
-    """(k, 6, n) coefficients a0…a5 of quintics with durations T (k, 1) and end states (k, n)."""
-    h = q1 - q0
-    c = np.zeros((h.shape[0], 6, h.shape[1]))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c[:, 0], c[:, 1], c[:, 2] = q0, v0, 0.5 * a0
-        c[:, 3] = (20 * h - (8 * v1 + 12 * v0) * T - (3 * a0 - a1) * T ** 2) / (2 * T ** 3)
-        c[:, 4] = (-30 * h + (14 * v1 + 16 * v0) * T + (3 * a0 - 2 * a1) * T ** 2) / (2 * T ** 4)
-        c[:, 5] = (12 * h - 6 * (v1 + v0) * T + (a1 - a0) * T ** 2) / (2 * T ** 5)
-    c[:, 3:][np.broadcast_to(T[:, :, None] <= 0, c[:, 3:].shape)] = 0.0
+def piece_coefficients(T, q0, q1, v0, v1, a0=None, a1=None) -> np.ndarray:
+    """(k, K, n) ascending coefficients of k pieces of durations T (k, 1) between end states
+    (k, n): cubics, or quintics when the accelerations are given.  A piece of zero length
+    holds its start."""
+    K = 4 if a0 is None else 6
+    c = np.zeros((q0.shape[0], K, q0.shape[1]))
+    c[:, 0] = q0
+    ok = T[:, 0] > 0
+    if ok.any():
+        ends = (q0[ok], q1[ok], T[ok], v0[ok], v1[ok])
+        rows = cubic_coefficients(*ends) if a0 is None else quintic_coefficients(*ends, a0[ok], a1[ok])
+        c[ok] = np.moveaxis(rows, 0, 1)
     return c
 
 
@@ -47,9 +41,7 @@ def hermite(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray | None
     T = np.diff(t)[:, None]
     if np.any(T <= 0):
         raise ValueError("sample times must increase")
-    if qdd is None:
-        c = cubic_coefficients(T, q[:-1], q[1:], qd[:-1], qd[1:])
-    else:
-        c = quintic_coefficients(T, q[:-1], q[1:], qd[:-1], qd[1:], qdd[:-1], qdd[1:])
+    acc = (None, None) if qdd is None else (qdd[:-1], qdd[1:])
+    c = piece_coefficients(T, q[:-1], q[1:], qd[:-1], qd[1:], *acc)
     pieces_line = None if line is None else np.asarray(line)[1:]
     return Trajectory(t, c, joint_names, pieces_line)

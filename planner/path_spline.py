@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.hermite import quintic_coefficients
+from planner.hermite import piece_coefficients
 
 
 @dataclass(frozen=True)
@@ -68,5 +68,5 @@ def path_spline(q: np.ndarray, dq_ds: np.ndarray, s: np.ndarray) -> PathSpline:
         avg = np.divide(rate[:-1] * w1 + rate[1:] * w0, w0 + w1, out=np.zeros_like(rate[1:]), where=(w0 + w1) > 0)
         c_in[:-1][smooth] = avg[smooth]
         c_out[1:][smooth] = avg[smooth]
-    coeffs = quintic_coefficients(ds, q[:-1], q[1:], d_out, d_in, c_out, c_in)
+    coeffs = piece_coefficients(ds, q[:-1], q[1:], d_out, d_in, c_out, c_in)
     return PathSpline(np.asarray(s, float), coeffs, d_out, d_in, c_out, c_in)

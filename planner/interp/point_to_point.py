@@ -17,10 +17,12 @@ def _vectors(*values):
     return [a.astype(float) for a in arrs]
 
 
-def _duration(duration: float) -> float:
-    if not duration > 0:
-        raise InfeasibleError(f"the duration must be positive, got {duration}")
-    return float(duration)
+def _duration(duration):
+    """A positive duration: a float, or an array (one per segment, broadcasting with the states)."""
+    T = np.asarray(duration, float)
+    if not np.all(T > 0):
+        raise InfeasibleError(f"the duration must be positive, got {duration if T.ndim == 0 else T.min()}")
+    return float(T) if T.ndim == 0 else T
 
 
 def _single(coeffs: list[np.ndarray], duration: float, t0: float) -> Trajectory:
@@ -61,8 +63,9 @@ def parabolic(q0, q1, duration: float | None = None, vmax: float | None = None,
     return Trajectory(np.array([t0, t0 + half, t0 + T]), rows)
 
 
-def cubic_coefficients(q0, q1, duration: float, v0=0.0, v1=0.0) -> np.ndarray:
+def cubic_coefficients(q0, q1, duration, v0=0.0, v1=0.0) -> np.ndarray:
     """a0..a3 (shape (4, n)) of the cubic with end positions and velocities (notes, cubic).
+    Given (k, n) states and (k, 1) durations, (4, k, n): k cubics at once.
 
     a2 = [3h - (2 v0 + v1) T] / T^2,  a3 = [-2h + (v0 + v1) T] / T^3.
     """
@@ -80,8 +83,9 @@ def cubic(q0, q1, duration: float, v0=0.0, v1=0.0, t0: float = 0.0) -> Trajector
     return _single(list(cubic_coefficients(q0, q1, duration, v0, v1)), float(duration), t0)
 
 
-def quintic_coefficients(q0, q1, duration: float, v0=0.0, v1=0.0, a0=0.0, a1=0.0) -> np.ndarray:
+def quintic_coefficients(q0, q1, duration, v0=0.0, v1=0.0, a0=0.0, a1=0.0) -> np.ndarray:
     """a0..a5 (shape (6, n)) of the quintic with end positions, velocities, accelerations.
+    Given (k, n) states and (k, 1) durations, (6, k, n): k quintics at once.
 
     Notes "Quintic polynomial trajectory" with ERRATA 2 (a4, a5 corrected):
     a3 = [20h - (8 v1 + 12 v0) T - (3 a0 - a1) T^2] / (2T^3),
