@@ -123,7 +123,8 @@ def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, am
     vc = None
     t0, t1 = ramp(abs(v0), amax, jmax)[1], ramp(abs(v1), amax, jmax)[1]
     left = h - (v0 * t0 + v1 * t1) / 2  # what ramps through zero velocity leave to cruise
-    if abs(left) <= 1e-12 * (1 + abs(h) + vmax * T) and T >= t0 + t1:
+    stop_fits = abs(left) <= 1e-12 * (1 + abs(h) + vmax * T)  # the ramps through zero cover h exactly
+    if stop_fits and T >= t0 + t1:
         vc = 0.0  # stop, wait, leave
     slow = left / (T - t0 - t1) if T > t0 + t1 else 0.0  # the slow cruise near zero, to first order
     for guess in ([fastest, None] if fastest is not None else [None]) if vc is None else ():
@@ -136,8 +137,10 @@ def stretch_double_s(q0: float, q1: float, v0: float, v1: float, vmax: float, am
         if edge is not None and abs(edge[0] - T) <= 1e-9 * T:
             vc = edge[1]
     if vc is None:
+        later = [d for d in (_next_duration(h, v0, v1, vmax, amax, jmax, T),
+                             t0 + t1 if stop_fits and t0 + t1 > T else None) if d is not None]
         raise BlockedDuration(f"no double S within the limits joins the boundary states in exactly {T:g} s",
-                              _next_duration(h, v0, v1, vmax, amax, jmax, T))
+                              min(later) if later else None)
     Tj1, Ta = ramp(abs(vc - v0), amax, jmax)
     Tj2, Td = ramp(abs(v1 - vc), amax, jmax)
     return DoubleS(T, Ta, max(T - Ta - Td, 0.0), Td, Tj1, Tj2, vc, math.copysign(jmax * Tj1, vc - v0),
