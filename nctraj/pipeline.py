@@ -10,7 +10,8 @@ import numpy as np
 import gcode
 from ik.jointpath import JointPath
 from planner.blend import blend_corners
-from planner.densify import chord_deviation, refine_steps
+from planner.densify import path_deviation, refine_steps, rows_to_refine
+from planner.path_check import SegmentGeometry
 from planner.merge import merge_short_moves
 from planner.plan import Plan, PlanOptions, Slowdown, plan, slowdowns
 from planner.topp import topp_bound
@@ -60,7 +61,8 @@ def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step,
     tolerance (the segment's G64 P, else the machine's) and plan again."""
     tol = np.where(np.isnan(toolpath.tolerance) | (toolpath.tolerance <= 0),
                    machine.default_tolerance, toolpath.tolerance)
-    min_steps = None
+    geometry = SegmentGeometry(toolpath)
+    min_steps = worst = None
     for round_ in range(MAX_DENSIFY + 1):
         again = f" (finer, round {round_ + 1})" if round_ else ""
         progress("inverse kinematics" + again)
@@ -68,13 +70,12 @@ def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step,
         jp = machine.solve(via)
         progress("planning" + again)
         planned = plan(jp, machine.limits, PlanOptions(method=options.method))
-        dev = chord_deviation(planned.trajectory, planned.via_times, via.position, machine.tool_position)
         rows = via.segment[1:]
-        over = dev > tol[rows] - options.chord_tol
-        if not over.any():
+        dev = path_deviation(planned.trajectory, planned.via_times, rows, machine.tool_position, geometry)
+        over, worst = rows_to_refine(dev, rows, tol, worst)
+        if not over.size:
             break
-        steps = np.bincount(rows, minlength=len(toolpath))
-        min_steps = refine_steps(steps, np.unique(rows[over]))
+        min_steps = refine_steps(np.bincount(rows, minlength=len(toolpath)), over)
     return via, jp, planned
 
 

@@ -31,12 +31,15 @@ def blend_corners(tp: Toolpath, default_tolerance: float, reserve: float = 0.0) 
     The tolerance of a corner is that of the move arriving at it (nan:
     ``default_tolerance``); the blend may use all of it but ``reserve``, which
     is left for what follows (the chord and interpolation error of the via points).
+    A blend row's tolerance is what is left of its corner's once the arc is
+    taken: the deviation the trajectory may add to the arc's own.
     """
     n = len(tp)
     if n < 2:
         return tp
     a, b = np.arange(n - 1), np.arange(1, n)
-    tol = np.where(np.isnan(tp.tolerance[a]), default_tolerance, tp.tolerance[a]) - reserve
+    corner_tol = np.where(np.isnan(tp.tolerance[a]), default_tolerance, tp.tolerance[a])
+    tol = corner_tol - reserve
     u = tp.end - tp.start
     length = np.linalg.norm(u, axis=1)
     u = np.divide(u, length[:, None], out=np.zeros_like(u), where=length[:, None] > 0)
@@ -54,6 +57,7 @@ def blend_corners(tp: Toolpath, default_tolerance: float, reserve: float = 0.0) 
     radius = tol[k] * np.cos(half) / (1.0 - np.cos(half))
     d = np.minimum(radius * np.tan(half), 0.5 * np.minimum(length[k], length[k + 1]))
     radius = d / np.tan(half)
+    left = corner_tol[k] - radius * (1.0 / np.cos(half) - 1.0)
     corner = tp.end[k]
     p_in = corner - u[k] * d[:, None]
     p_out = corner + u[k + 1] * d[:, None]
@@ -79,6 +83,6 @@ def blend_corners(tp: Toolpath, default_tolerance: float, reserve: float = 0.0) 
         center=col(tp.center, center), axis=col(tp.axis, axis), angle=col(tp.angle, turn[k]),
         rotary_start=col(tp.rotary_start, tp.rotary_end[k]), rotary_end=col(tp.rotary_end, tp.rotary_end[k]),
         feed=col(tp.feed, np.fmin(tp.feed[k], tp.feed[k + 1])), duration=col(tp.duration, np.full(k.size, np.nan)),
-        tolerance=col(tp.tolerance, tol[k]), line=col(tp.line, tp.line[k]),
+        tolerance=col(tp.tolerance, left), line=col(tp.line, tp.line[k]),
     )
 

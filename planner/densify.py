@@ -2,8 +2,9 @@
 
 Between two via points the joints follow their own polynomials, so the tool
 tip (FK of the trajectory) bows away from the programmed chord.  The bow is
-measured at interior times of every via segment; segments over tolerance
-get their toolpath row split more finely, and the program is planned again.
+measured at interior times of every via segment as the distance from the
+programmed line or arc; rows over their tolerance get split more finely, and
+the program is planned again.
 """
 from __future__ import annotations
 
@@ -11,24 +12,37 @@ from typing import Callable
 
 import numpy as np
 
+from planner.path_check import SegmentGeometry
 from planner.trajectory import Trajectory
 
 #: Fractions of each via segment's time at which the tool is checked.
 PROBES = np.array([0.25, 0.5, 0.75])
+#: A refined row must bring its worst deviation below this fraction of the last round's.
+PROGRESS = 0.75
 
 
-def chord_deviation(traj: Trajectory, via_times: np.ndarray, positions: np.ndarray,
-                    tool_position: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
-    """(m-1,) largest distance of the tool from the chord between via points i and i+1 (m)."""
+def path_deviation(traj: Trajectory, via_times: np.ndarray, rows: np.ndarray,
+                   tool_position: Callable[[np.ndarray], np.ndarray], geometry: SegmentGeometry) -> np.ndarray:
+    """(m-1,) largest distance of the tool from the programmed segment ``rows[i]``
+    (line or arc) between via points i and i+1 (m), probed at PROBES of the segment's time."""
     t0, t1 = via_times[:-1], via_times[1:]
     t = (t0[:, None] + (t1 - t0)[:, None] * PROBES[None, :]).ravel()
-    tip = tool_position(traj.evaluate(t)).reshape(t0.size, PROBES.size, 3)
-    a, b = positions[:-1, None, :], positions[1:, None, :]
-    ab = b - a
-    denom = np.broadcast_to((ab * ab).sum(axis=2), tip.shape[:2])
-    u = np.clip(np.divide(((tip - a) * ab).sum(axis=2), denom, out=np.zeros(tip.shape[:2]),
-                          where=denom > 0), 0.0, 1.0)
-    return np.linalg.norm(tip - (a + u[..., None] * ab), axis=2).max(axis=1)
+    tip = tool_position(traj.evaluate(t))
+    return geometry.distance(tip, np.repeat(rows, PROBES.size)).reshape(t0.size, PROBES.size).max(axis=1)
+
+
+def rows_to_refine(dev: np.ndarray, rows: np.ndarray, tol: np.ndarray, before: np.ndarray | None):
+    """Toolpath rows whose deviation ``dev`` (per via segment on ``rows``) is over
+    their tolerance, and each row's worst deviation.  With ``before``, the worst
+    of the previous round, rows that were over then and did not improve by a quarter are left to the
+    report: splitting them finer does not help (their deviation is not the
+    interpolation's)."""
+    worst = np.zeros(tol.size)
+    np.maximum.at(worst, rows, dev)
+    over = worst > tol
+    if before is not None:
+        over &= (worst < PROGRESS * before) | (before <= tol)
+    return np.flatnonzero(over), worst
 
 
 def refine_steps(steps: np.ndarray, rows_over: np.ndarray) -> np.ndarray:
