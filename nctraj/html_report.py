@@ -89,7 +89,7 @@ def _joint_envelopes(traj: Trajectory, limits, torque=None, torque_rate: float =
         tt = torque_times(traj, torque_rate)
         for s in range(0, tt.size, CHUNK):
             tc = tt[s:s + CHUNK]
-            tau = torque(traj.evaluate(tc, 0), traj.evaluate(tc, 1), traj.evaluate(tc, 2))
+            tau = torque(*traj.states(tc, (0, 1, 2)))
             e.add(tc, tau / limits.torque)
         out["torque"] = e.result()
     return out

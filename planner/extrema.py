@@ -1,11 +1,12 @@
-"""Where each piece of a trajectory reaches its extremes: the exact instants to check limits at.
+"""Where a polynomial piece reaches its extremes: the tools of the exact limit check (planner.piece_check).
 
 A piece's r-th derivative is a polynomial in τ ∈ [0, T]; its extremes lie at
 the ends or where the (r+1)-th derivative vanishes.  Sampling on a grid
 misses peaks between samples (toppra's grid-point-only constraints are the
-cautionary tale); adding these instants to the verifier's grid makes the
-peak / limit ratios exact for polynomial pieces.  Roots are found in the
-normalised variable u = τ / T: closed form up to degree 2, companion-matrix
+cautionary tale); checking at these instants makes the peak / limit ratios
+exact for polynomial pieces, and the Lebesgue constant of a few fixed nodes
+tells which pieces cannot reach a limit and need no roots.  Roots are found in
+the normalised variable u = τ / T: closed form up to degree 2, companion-matrix
 eigenvalues (batched) above.
 """
 from __future__ import annotations
@@ -14,7 +15,6 @@ from math import factorial
 
 import numpy as np
 
-from planner.trajectory import Trajectory
 
 #: Coefficients smaller than this, relative to the largest of their polynomial on [0, 1], are zero.
 REL_ZERO = 1e-12
@@ -43,48 +43,7 @@ def lebesgue_constant(nodes: np.ndarray) -> float:
 LEBESGUE = 1.01 * lebesgue_constant(NODES)
 
 
-def stationary_times(traj: Trajectory, bounds: dict | None = None) -> np.ndarray:
-    """Sorted instants inside pieces where a joint's derivative of some order is extreme.
-
-    bounds: order -> (centre (n,), half-width (n,)) of that derivative's limits; only pieces
-    that could reach them are solved: those where Λ · max |x - centre| over NODES exceeds the
-    half-width (Λ the Lebesgue constant of the nodes, so no piece that can is skipped).
-    Without bounds, every piece and the orders 0-3.
-    """
-    c = traj.coeffs
-    P, K, n = c.shape
-    T = np.diff(traj.breaks)
-    bounds = bounds if bounds is not None else {r: None for r in range(4)}
-    out = []
-    for r, bound in bounds.items():
-        m = K - 2 - r  # degree of the (r+1)-th derivative
-        if m < 1:
-            continue
-        d = _derivative_in_u(c, T, r)  # (P, K - r, n): the r-th derivative in u
-        if bound is None or K - 1 - r > NODES.size - 1:
-            chosen = np.ones((P, n), bool)
-        else:
-            centre, half = bound
-            vals = np.einsum("pkn,uk->pun", d, NODES[:, None] ** np.arange(K - r)[None, :])
-            lam = LEBESGUE
-            chosen = lam * np.abs(vals - centre).max(axis=1) > half * (1 - 1e-9)
-        piece, joint = np.nonzero(chosen)
-        if piece.size == 0:
-            continue
-        e = d[piece, 1:, joint] * np.arange(1, K - r)[None, :]  # (r+1)-th derivative in u
-        u = _roots_in_unit_interval(e)
-        row, root = np.nonzero(np.isfinite(u))
-        out.append(traj.breaks[piece[row]] + u[row, root] * T[piece[row]])
-    return np.unique(np.concatenate(out)) if out else np.zeros(0)
-
-
-def piece_ends(traj: Trajectory, r: int) -> np.ndarray:
-    """(P, n) r-th derivative of every piece at its own end τ = T (the left limit at the next
-    breakpoint, which evaluating at the breakpoint - the next piece - does not see)."""
-    return _derivative_in_u(traj.coeffs, np.diff(traj.breaks), r).sum(axis=1)
-
-
-def _derivative_in_u(c: np.ndarray, T: np.ndarray, r: int) -> np.ndarray:
+def derivative_in_u(c: np.ndarray, T: np.ndarray, r: int) -> np.ndarray:
     """Coefficients in u = τ/T of the r-th time derivative of each piece: c_{i+r} (i+r)!/i! T^i."""
     K = c.shape[1]
     k = np.arange(r, K)
@@ -92,7 +51,7 @@ def _derivative_in_u(c: np.ndarray, T: np.ndarray, r: int) -> np.ndarray:
     return c[:, r:, :] * scale[None, :, None] * (T[:, None] ** np.arange(K - r))[:, :, None]
 
 
-def _roots_in_unit_interval(e: np.ndarray) -> np.ndarray:
+def roots_in_unit_interval(e: np.ndarray) -> np.ndarray:
     """Real roots in (0, 1) of the polynomials sum_i e[p, i] u^i, as (N, deg) with nan padding."""
     N, d1 = e.shape
     big = np.abs(e).max(axis=1, keepdims=True)

@@ -20,6 +20,10 @@ import numpy as np
 
 ACCEL_SHARE = 0.5
 JERK_SHARE = 1.0 / 3.0
+#: At most this share of a joint's jerk goes to the exact peak of q'''ṡ³ at the speed cap: on the
+#: 100k-segment surfacing bench, 1.0 needed 7 repair rounds (accelerating inside such units
+#: exceeds), 0.85 one round for a 1.3 % longer cycle, 0.6 none for 5.5 %.
+PEAK_SHARE = 0.85
 #: Consecutive intervals whose speed caps differ by less than this factor share a unit.
 UNIT_SPREAD = 1.25
 #: Junctions are planned this much inside the distance that would just suffice.
@@ -53,25 +57,30 @@ class IntervalBounds:
     joint: np.ndarray
 
 
-def interval_bounds(slope, curv, curv3, curv3_peak, programmed, vmax, amax, jmax) -> IntervalBounds:
-    """Bounds of each via interval from its largest |q'|, |q''|, |q'''| per joint (k, n)
-    and its programmed speed (k,) (inf for rapids).
+def interval_bounds(slope, curv, curv3, curv3_probe, curv3_peak, programmed, vmax, amax, jmax) -> IntervalBounds:
+    """Bounds of each via interval from its largest |q'|, |q''| per joint (k, n), its
+    third derivative q''' three ways (the mean ``curv3``, the largest at the ends and
+    middle ``curv3_probe``, the exact peak ``curv3_peak``) and its programmed speed
+    (k,) (inf for rapids).
 
     The speed cap V leaves each joint at least ACCEL_SHARE of its acceleration
     for the path's own acceleration, and at least JERK_SHARE of its jerk beside
-    the curvature term of order ṡ³.  The path acceleration A then takes what the
+    the mean curvature term of order ṡ³; at V the exact peak of that term uses at
+    most PEAK_SHARE of the jerk, so that cruising never exceeds it and the rest
+    is left for accelerating.  The path acceleration A then takes what the
     curvature leaves at speed V, and is lowered so that the cross term 3q''ṡs̈
     keeps within JERK_SHARE (accelerate gently on a curve rather than crawl
     round it); the path jerk J takes what is left of the jerk bound beside the
-    spline's peak third derivative ``curv3_peak`` (the speed cap uses its mean
-    ``curv3``, about which the quintic wiggles).
+    curvature term at the probes (the exact peak, often between them, would hold
+    J down on a whole interval for an instant; the repair takes the rest).
     """
     with np.errstate(divide="ignore", invalid="ignore"):
         caps = np.stack([
             np.broadcast_to(programmed[:, None], slope.shape),
             np.where(slope > 0, vmax / slope, np.inf),
             np.where(curv > 0, np.sqrt((1 - ACCEL_SHARE) * amax / curv), np.inf),
-            np.where(curv3 > 0, np.cbrt(JERK_SHARE * jmax / curv3), np.inf),
+            np.fmin(np.where(curv3 > 0, np.cbrt(JERK_SHARE * jmax / curv3), np.inf),
+                    np.where(curv3_peak > 0, np.cbrt(PEAK_SHARE * jmax / curv3_peak), np.inf)),
         ])  # (4, k, n)
         per_reason = caps.min(axis=2)
         V = per_reason.min(axis=0)
@@ -79,7 +88,7 @@ def interval_bounds(slope, curv, curv3, curv3_peak, programmed, vmax, amax, jmax
         A = np.where(slope > 0, (amax - curv * Vc ** 2) / slope, np.inf).min(axis=1)
         A = np.maximum(A, np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf).min(axis=1))
         A = np.minimum(A, np.where(curv * Vc > 0, JERK_SHARE * jmax / (3 * curv * Vc), np.inf).min(axis=1))
-        J = np.where(slope > 0, (jmax - curv3_peak * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope,
+        J = np.where(slope > 0, (jmax - curv3_probe * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope,
                      np.inf).min(axis=1)
         J = np.maximum(J, np.where(slope > 0, JERK_SHARE * jmax / slope, np.inf).min(axis=1))
     reason = per_reason.argmin(axis=0)

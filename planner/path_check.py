@@ -27,7 +27,7 @@ FEED_TOL = 0.01
 #: Rate (Hz) of the uniform part of the sample grid for machines without a servo rate,
 #: and points inside every piece (odd: the middle is one).
 PATH_RATE = 1000.0
-POINTS_PER_PIECE = 5
+POINTS_PER_PIECE = 1
 #: Runs of the toolpath searched ahead of the current one when matching a line (program order).
 LOOKAHEAD_RUNS = 64
 #: On arcs whose height or radius changes by more than STEEP of the radius (per radian, for the
@@ -336,7 +336,7 @@ def _per_line_violations(mask, quantity, t, line, value, limit) -> list[Violatio
 def tool_samples(traj: Trajectory, machine, tp: Toolpath, rate: float | None = None) -> ToolSamples:
     """The tool along ``traj`` matched to the programmed toolpath ``tp``."""
     t = sample_times(traj, rate or getattr(machine, "servo_rate", PATH_RATE))
-    q, qd = traj.evaluate(t, 0), traj.evaluate(t, 1)
+    q, qd = traj.states(t, (0, 1))
     pos, vel = tool_motion(machine, q, qd)
     line = traj.line_at(t).astype(np.int64)
     seg, dev = locate(tp, pos, line)

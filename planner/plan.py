@@ -83,14 +83,19 @@ def path_positions(jp: JointPath) -> np.ndarray:
 
 
 def _interval_magnitudes(sp: PathSpline) -> tuple[np.ndarray, ...]:
-    """Largest |q'|, |q''| of each joint over each interval (ends and middle), and the mean
-    third derivative (the change of q'' over the interval) and its peak (the quintic
-    wiggles about the mean)."""
+    """Largest |q'|, |q''| of each joint over each interval (ends and middle), the mean
+    third derivative (the change of q'' over the interval), its largest at the ends and
+    middle, and its exact peak: q''' of the quintic is the quadratic 6c₃ + 24c₄x + 60c₅x²,
+    largest at an end or its vertex."""
     h = np.diff(sp.s)
     probes = [sp.evaluate(sp.s[:-1] + f * h, np.arange(h.size)) for f in (0.0, 0.5, 1.0)]
-    slope, curv, curv3_peak = (np.max([np.abs(p[k]) for p in probes], axis=0) for k in (1, 2, 3))
+    slope, curv, curv3_probe = (np.max([np.abs(p[k]) for p in probes], axis=0) for k in (1, 2, 3))
+    c3, c4, c5 = sp.coeffs[:, 3], sp.coeffs[:, 4], sp.coeffs[:, 5]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = np.clip(np.where(c5 != 0, -c4 / (5 * c5), 0.0), 0.0, h[:, None])
+    curv3_peak = np.fmax(curv3_probe, np.abs(6 * c3 + (24 * c4 + 60 * c5 * vertex) * vertex))
     curv3 = np.abs(sp.c_in - sp.c_out) / np.where(h > 0, h, np.inf)[:, None]
-    return slope, curv, curv3, curv3_peak
+    return slope, curv, curv3, curv3_probe, curv3_peak
 
 
 def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions()) -> Plan:
@@ -102,11 +107,11 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     if m < 2 or s[-1] <= 0:
         return _still(jp)
     sp = path_spline(jp.q, jp.dq_ds, s)
-    slope, curv, curv3, curv3_peak = _interval_magnitudes(sp)
+    magnitudes = _interval_magnitudes(sp)
     row = via.segment[1:]
     feed = via.feed[1:]
     programmed = np.where(np.isfinite(feed) & (feed > 0), feed, np.inf)
-    ib = interval_bounds(slope, curv, curv3, curv3_peak, programmed, limits.velocity,
+    ib = interval_bounds(*magnitudes, programmed, limits.velocity,
                          ACCEL_MARGIN * limits.acceleration, JERK_MARGIN * limits.jerk)
     unit = planning_units(row, ib)  # unit of each interval
     n_units = int(unit[-1]) + 1
@@ -156,9 +161,7 @@ def _compose(jp: JointPath, sp: PathSpline, s: np.ndarray, law: Trajectory, meth
         sw = sw[gap >= KNOT_GAP]
         sw = sw[np.concatenate([[True], np.diff(sw) >= KNOT_GAP])]
         knots_t = np.union1d(knots_t, sw)
-    st = law.evaluate(knots_t, 0)[:, 0]
-    sd = law.evaluate(knots_t, 1)[:, 0]
-    sdd = law.evaluate(knots_t, 2)[:, 0]
+    st, sd, sdd = (x[:, 0] for x in law.states(knots_t, (0, 1, 2)))
     interval = np.clip(np.searchsorted(s, st, side="right") - 1, 0, sp.coeffs.shape[0] - 1)
     q, d1, d2, _ = sp.evaluate(np.clip(st, s[0], s[-1]), interval)
     qd = d1 * sd[:, None]

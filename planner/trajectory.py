@@ -7,6 +7,19 @@ from math import factorial
 import numpy as np
 
 
+#: Samples evaluated at once (their gathered coefficients stay in cache).
+EVAL_CHUNK = 4096
+
+
+def _powers(tau: np.ndarray, K: int) -> np.ndarray:
+    """(len(tau), K): tau^0 .. tau^(K-1)."""
+    p = np.empty((tau.size, K))
+    p[:, 0] = 1.0
+    for k in range(1, K):
+        p[:, k] = p[:, k - 1] * tau
+    return p
+
+
 @dataclass(frozen=True)
 class Trajectory:
     """Piecewise polynomials q_j(t) = sum_k coeffs[p, k, j] (t - breaks[p])^k on [breaks[p], breaks[p+1]].
@@ -61,22 +74,29 @@ class Trajectory:
 
         Times outside [start, end] extrapolate the first and last pieces.
         """
+        return self.states(t, (order,))[0]
+
+    def states(self, t, orders=(0, 1, 2)) -> list[np.ndarray]:
+        """The time derivatives of each order in ``orders`` at times ``t``, each (len(t), n):
+        one piece lookup for all of them."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         idx = self.piece_index(t)
         tau = t - self.breaks[idx]
-        c = self.coeffs
-        K = c.shape[1]
-        if order >= K:
-            return np.zeros((t.size, self.n_joints))
-        # sum_k k!/(k-order)! c_k tau^(k-order): one gather of the pieces, one contraction
-        # (about twice as fast as a Horner loop over per-power gathers).
-        scale = np.array([factorial(k) / factorial(k - order) for k in range(order, K)])
-        powers = np.empty((t.size, K - order))
-        powers[:, 0] = scale[0]
-        for k in range(1, K - order):
-            powers[:, k] = powers[:, k - 1] * tau
-        powers[:, 1:] *= scale[1:] / scale[0]
-        return np.einsum("tk,tkj->tj", powers, c[:, order:, :].take(idx, axis=0))
+        P, K, n = self.coeffs.shape
+        out = [np.zeros((t.size, n)) for _ in orders]
+        live = [(o, x) for o, x in zip(orders, out) if o < K]
+        if not live:
+            return out
+        scale = {o: np.array([factorial(k) / factorial(k - o) for k in range(o, K)]) for o, _ in live}
+        # sum_k k!/(k-order)! c_k tau^(k-order), a cache-sized chunk at a time: a row gather of
+        # the pieces' coefficients (flat rows gather ~15x faster than a 3-D take) and one contraction
+        flat = self.coeffs.reshape(P, K * n)
+        for s in range(0, t.size, EVAL_CHUNK):
+            g = flat.take(idx[s:s + EVAL_CHUNK], axis=0).reshape(-1, K, n)
+            powers = _powers(tau[s:s + EVAL_CHUNK], K)
+            for o, x in live:
+                np.einsum("tk,tkj->tj", powers[:, :K - o] * scale[o], g[:, o:], out=x[s:s + EVAL_CHUNK])
+        return out
 
     def sample(self, rate: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Times at ``rate`` Hz (end included) and q, q̇, q̈ there."""
@@ -86,7 +106,7 @@ class Trajectory:
         t = self.start_time + np.arange(n) / rate
         if t[-1] < self.breaks[-1] - 1e-12:
             t = np.append(t, self.breaks[-1])
-        return t, self.evaluate(t, 0), self.evaluate(t, 1), self.evaluate(t, 2)
+        return (t, *self.states(t, (0, 1, 2)))
 
     def line_at(self, t) -> np.ndarray:
         """Source line of the piece active at each time."""

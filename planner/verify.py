@@ -1,9 +1,9 @@
 """Independent limit check of a trajectory by dense resampling.
 
-Nothing of the planner's bookkeeping is trusted: the trajectory (exact pieces
-or samples from a file) is evaluated on a dense grid and every joint's position,
-velocity, acceleration, jerk (and torque, with dynamics) is compared with the
-machine's limits.  Each run of consecutive samples over one limit is one
+Nothing of the planner's bookkeeping is trusted: the trajectory (exact pieces,
+checked piece by piece at their exact extremes, or samples from a file) is
+evaluated and every joint's position, velocity, acceleration, jerk (and torque,
+with dynamics, at the servo rate) is compared with the machine's limits.  Each run of consecutive samples over one limit is one
 violation: the time and G-code line where the limit is first exceeded, and
 the peak value of the run.
 """
@@ -16,13 +16,11 @@ from typing import Callable
 import numpy as np
 
 from ik.jointpath import JointLimits
+from planner.piece_check import OrderCheck, check_order, over_limit
 from planner.trajectory import Trajectory
 
 QUANTITIES = ("position", "velocity", "acceleration", "jerk", "torque")
-#: A value is over its limit when it exceeds limit·(1 + REL_TOL) + ABS_TOL.
-REL_TOL = 1e-6
-ABS_TOL = 1e-9
-#: Dense grid: at least this rate (Hz) and this many samples inside every piece.
+#: Dense grid (tool samples, plots): at least this rate (Hz) and this many samples inside every piece.
 GRID_RATE = 2000.0
 SAMPLES_PER_PIECE = 4
 #: Torque (one inverse-dynamics call per sample) is checked on a uniform grid at the
@@ -150,33 +148,27 @@ def torque_times(traj: Trajectory, rate: float) -> np.ndarray:
 
 
 def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | None = None,
-           torque_rate: float = TORQUE_RATE, rate: float = GRID_RATE) -> Report:
+           torque_rate: float = TORQUE_RATE) -> Report:
     """Check ``traj`` against ``limits``; ``torque(q, qd, qdd)`` adds the torque check.
 
-    Kinematic quantities of exact pieces are checked on :func:`dense_times` at
-    ``rate`` plus every instant where a piece's position, velocity,
-    acceleration or jerk is extreme (planner.extrema): the peaks are exact.
-    Torque, one inverse-dynamics evaluation per sample, on :func:`torque_times`
-    at ``torque_rate`` (pass the machine's servo rate).  Samples from a file
-    are checked where they are.
+    Kinematic quantities of exact pieces are checked piece by piece
+    (planner.piece_check): the peaks are exact and no piece that can reach a
+    limit is skipped.  Torque, one inverse-dynamics evaluation per sample, on
+    :func:`torque_times` at ``torque_rate`` (pass the machine's servo rate).
+    Samples from a file are checked where they are.
     """
-    from planner.extrema import piece_ends, stationary_times
-
     with_torque = torque is not None and np.any(np.isfinite(limits.torque))
     acc = _Accumulator(limits, with_torque)
     if isinstance(traj, Trajectory):
-        t = np.union1d(dense_times(traj, rate), stationary_times(traj, _bounds(limits)))
-        ends = [piece_ends(traj, r) for r in range(4)]
-        for s in range(0, t.size, CHUNK):
-            tc = t[s:s + CHUNK]
-            values = _both_sides(traj, tc, ends)
-            acc.add(tc, traj.line_at(tc), **dict(zip(("position", "velocity", "acceleration", "jerk"), values)))
+        for r, quantity in enumerate(QUANTITIES[:4]):
+            lo, hi = acc.bounds(quantity)
+            acc.fold(quantity, check_order(traj, r, lo, hi), traj.line)
         if with_torque:
             tt = torque_times(traj, torque_rate)
             for s in range(0, tt.size, CHUNK):
                 tc = tt[s:s + CHUNK]
                 acc.add(tc, traj.line_at(tc), count=False,
-                        torque=torque(traj.evaluate(tc, 0), traj.evaluate(tc, 1), traj.evaluate(tc, 2)))
+                        torque=torque(*traj.states(tc, (0, 1, 2))))
         names, duration = traj.joint_names, traj.duration
         return acc.report(names, duration).with_violations(jumps(traj, limits))
     else:
@@ -191,30 +183,6 @@ def verify(traj: Trajectory | Samples, limits: JointLimits, torque: TorqueFn | N
     return acc.report(names, duration)
 
 
-def _both_sides(traj: Trajectory, t: np.ndarray, ends: list[np.ndarray]) -> list[np.ndarray]:
-    """q, q̇, q̈, jerk at ``t``; at a breakpoint the larger in magnitude of the two pieces' values
-    (a jerk may jump there: the piece ending at it must be checked too)."""
-    k = np.searchsorted(traj.breaks, t)
-    at = np.flatnonzero((k > 0) & (k < traj.breaks.size))
-    at = at[traj.breaks[k[at]] == t[at]]
-    out = []
-    for r in range(4):
-        v = traj.evaluate(t, r)
-        left = ends[r][k[at] - 1]
-        v[at] = np.where(np.abs(left) > np.abs(v[at]), left, v[at])
-        out.append(v)
-    return out
-
-
-def _bounds(limits: JointLimits) -> dict:
-    """order -> (centre, half-width) of the position, velocity, acceleration and jerk limits."""
-    lo, hi = limits.position[:, 0], limits.position[:, 1]
-    out = {0: (0.5 * (lo + hi), 0.5 * (hi - lo))}
-    for r, lim in enumerate((limits.velocity, limits.acceleration, limits.jerk), start=1):
-        out[r] = (np.zeros_like(lim), lim)
-    return {r: (np.where(np.isfinite(c), c, 0.0), np.where(np.isfinite(h), h, np.inf)) for r, (c, h) in out.items()}
-
-
 class _Accumulator:
     """Collects peaks and violation runs chunk by chunk."""
 
@@ -226,20 +194,29 @@ class _Accumulator:
         self.open: dict[tuple[int, str], list] = {}
         self.count = 0
 
-    def _bounds(self, quantity: str, q: np.ndarray):
+    def bounds(self, quantity: str) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) of ``quantity`` per joint."""
         L = self.limits
         if quantity == "position":
-            lo, hi = L.position[:, 0], L.position[:, 1]
-            return q, lo, hi
+            return L.position[:, 0], L.position[:, 1]
         lim = {"velocity": L.velocity, "acceleration": L.acceleration, "jerk": L.jerk, "torque": L.torque}[quantity]
-        return q, -lim, lim
+        return -lim, lim
+
+    def fold(self, quantity: str, check: OrderCheck, piece_line: np.ndarray) -> None:
+        """Take in the piece-by-piece check of one quantity."""
+        self.count += check.checked
+        self.peaks[quantity] = np.fmax(self.peaks[quantity], np.where(np.isnan(check.peak), -np.inf, check.peak))
+        lo, hi = self.bounds(quantity)
+        for run in check.runs:
+            limit = hi[run.joint] if run.value > hi[run.joint] else lo[run.joint]
+            self.runs.append([run.joint, quantity, run.time, run.value, float(limit), False, int(piece_line[run.piece])])
 
     def add(self, t, line, count: bool = True, **values):
         """Fold the samples at times ``t`` of each quantity given (name = value array (k, n))."""
         if count:
             self.count += t.size
         for quantity, x in values.items():
-            x, lo, hi = self._bounds(quantity, x)
+            lo, hi = self.bounds(quantity)
             known = np.isfinite(lo) & np.isfinite(hi)
             scale = np.where(known, np.maximum(np.abs(lo), np.abs(hi)), np.nan)
             if quantity == "position":
@@ -251,8 +228,7 @@ class _Accumulator:
             with np.errstate(invalid="ignore"):
                 peak = np.nanmax(np.where(np.isnan(ratio), -np.inf, ratio), axis=0)
             self.peaks[quantity] = np.fmax(self.peaks[quantity], peak)
-            over = (x > hi * (1 + np.sign(hi) * REL_TOL) + ABS_TOL) | (x < lo * (1 - np.sign(lo) * REL_TOL) - ABS_TOL)
-            over &= known[None, :]
+            over = over_limit(x, lo, hi) & known[None, :]
             for j in np.flatnonzero(over.any(axis=0)):
                 self._runs(j, quantity, t, x[:, j], over[:, j], lo[j], hi[j], line)
 
@@ -323,7 +299,7 @@ def verify_program(traj: Trajectory, machine, toolpath=None, stock=None) -> Repo
     (at the servo rate); with the programmed ``toolpath``, feed and path deviation per line;
     with a ``planner.stock.Stock``, every rapid through material."""
     torque = machine.inverse_dynamics if machine.dynamics() is not None else None
-    report = verify(traj, machine.limits, torque, machine.servo_rate, machine.servo_rate)
+    report = verify(traj, machine.limits, torque, machine.servo_rate)
     return report if toolpath is None else check_program(report, traj, machine, toolpath, stock)
 
 

@@ -12,7 +12,7 @@ def test_caps_and_reasons():
     curv = np.array([[0.0, 0.0], [0.0, 0.0], [50.0, 10.0]])
     curv3 = np.zeros((3, 2))
     prog = np.array([0.02, 0.002, 1.0])
-    ib = interval_bounds(slope, curv, curv3, curv3, prog, vmax=np.array([1.0, 0.004]), amax=np.array([2.0, 2.0]),
+    ib = interval_bounds(slope, curv, curv3, curv3, curv3, prog, vmax=np.array([1.0, 0.004]), amax=np.array([2.0, 2.0]),
                          jmax=np.array([1e6, 1e6]))
     # interval 0: joint 1 at half the path rate, limit 0.004 → ṡ ≤ 0.008 (below the feed)
     assert ib.V[0] == pytest.approx(0.008) and ib.reason[0] == JOINT_VELOCITY and ib.joint[0] == 1

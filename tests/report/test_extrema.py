@@ -1,10 +1,10 @@
-"""Exact peaks: the verifier adds every piece's stationary instants to its grid."""
+"""Exact peaks: the verifier checks every piece at its nodes and, where it could reach a limit, at its stationary instants."""
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
 from ik.jointpath import JointLimits
-from planner.extrema import stationary_times
+from planner.piece_check import ONSET_SAMPLES, check_order
 from planner.trajectory import Trajectory
 from planner.verify import verify
 
@@ -16,10 +16,14 @@ def test_cubic_velocity_peak_between_grid_points_is_exact():
     t0 = 0.123456
     c = np.array([[[0.0], [2 * t0 - t0 ** 2], [1 - t0], [-1 / 3]]])
     traj = Trajectory(np.array([0.0, 2.0]), c)
-    report = verify(traj, LIMITS, rate=3.0)  # a grid of 3 Hz alone would miss the peak
+    report = verify(traj, LIMITS)  # the piece's nodes alone would miss the peak
     assert report.peak_ratio["velocity"][0] == pytest.approx(1.0, rel=1e-14)
     assert report.peak_ratio["acceleration"][0] == pytest.approx(2 + 2 * t0, rel=1e-14)  # qdd = 2(1 - t0) - 2t at t = 2
-    np.testing.assert_allclose(stationary_times(traj, {1: None}), [1 - t0], rtol=1e-14)
+    # over 0.99 from 2u - u² = 0.99, u = τ + t0 = 0.9: found on the onset grid of the piece
+    check = check_order(traj, 1, np.array([-0.99]), np.array([0.99]))
+    (run,) = check.runs
+    assert run.value == pytest.approx(1.0, rel=1e-14)
+    assert 0.9 - t0 <= run.time <= 0.9 - t0 + 2.0 / (ONSET_SAMPLES - 1)
 
 
 @settings(max_examples=40, deadline=None)
@@ -32,7 +36,7 @@ def test_quintic_peak_over_the_limit_is_exact(coeffs, T, factor):
     if min(brute.values()) < 1e-6:
         return
     limits = JointLimits(np.array([[-1e3, 1e3]]), *(np.array([factor * brute[q]]) for q in brute), np.array([np.nan]))
-    report = verify(traj, limits, rate=1.0)
+    report = verify(traj, limits)
     for q, peak in brute.items():
         got = report.peak_ratio[q][0] * factor * peak  # back to the value
         assert got <= peak * (1 + 1e-9)
@@ -43,16 +47,19 @@ def test_quintic_peak_over_the_limit_is_exact(coeffs, T, factor):
             assert not any(v.quantity == q for v in report.violations)
 
 
-def test_pieces_far_from_their_limits_are_skipped_but_none_that_can_reach_them():
+def test_no_piece_that_reaches_a_limit_is_missed():
     rng = np.random.default_rng(5)
     c = rng.normal(size=(400, 6, 1))
     traj = Trajectory(np.concatenate([[0.0], np.cumsum(rng.uniform(0.2, 1.0, 400))]), c)
-    every = stationary_times(traj, {1: None})
-    lim = np.abs(traj.evaluate(every, 1)).max() * 0.8
-    some = stationary_times(traj, {1: (np.zeros(1), np.array([lim]))})
-    assert some.size < every.size
-    reach = every[np.abs(traj.evaluate(every, 1))[:, 0] > lim]
-    assert np.isin(reach, some).all()
+    tau = np.diff(traj.breaks)[:, None] * np.linspace(0.0, 1.0, 2001)[None, :]  # each piece on its own, ends included
+    k = np.arange(1, 6)
+    brute = np.abs(np.einsum("pk,pkt->pt", c[:, 1:, 0] * k, tau[:, None, :] ** (k - 1)[None, :, None])).max(axis=1)
+    lim = 0.8 * brute.max()
+    check = check_order(traj, 1, np.array([-lim]), np.array([lim]))
+    over = brute > lim
+    starts = np.flatnonzero(over & ~np.concatenate([[False], over[:-1]]))  # runs of consecutive pieces
+    assert starts.size > 1 and [r.piece for r in check.runs] == list(starts)
+    assert check.peak[0] == pytest.approx(brute.max() / lim, rel=1e-6)
 
 
 def test_jerk_peak_at_the_end_of_a_piece_is_seen_though_the_next_piece_starts_lower():
@@ -63,7 +70,7 @@ def test_jerk_peak_at_the_end_of_a_piece_is_seen_though_the_next_piece_starts_lo
     c[1, :3, 0] = [c4, 4 * c4, 12 * c4 / 2]
     limits = JointLimits(np.array([[-10.0, 10.0]]), np.array([10.0]), np.array([10.0]), np.array([1.0]),
                          np.array([np.nan]))
-    report = verify(Trajectory(np.array([0.0, 1.0, 2.0]), c), limits, rate=7.0)
+    report = verify(Trajectory(np.array([0.0, 1.0, 2.0]), c), limits)
     jerk = [v for v in report.violations if v.quantity == "jerk"]
     assert report.peak_ratio["jerk"][0] == pytest.approx(1.5, rel=1e-12)
     assert jerk and max(v.value for v in jerk) == pytest.approx(1.5, rel=1e-12)
