@@ -286,12 +286,16 @@ def slowdowns(p: Plan, joint_names: tuple[str, ...]) -> list[Slowdown]:
 
     b = p.bounds
     capped = (b.reason != PROGRAMMED) & np.isfinite(b.programmed) & (b.V < b.programmed * 0.999)
-    out = []
-    for line in np.unique(p.unit_lines[capped]):
-        on = p.unit_lines == line
-        hit = np.flatnonzero(on & capped)
-        u = hit[np.argmin(b.V[hit])]
-        out.append(Slowdown(int(line), float(b.programmed[u]), float(b.V[u]), float(p.unit_length[hit].sum()),
-                            float(p.unit_length[on].sum()), REASONS[b.reason[u]],
-                            joint_names[b.joint[u]] if b.joint[u] >= 0 else ""))
-    return out
+    lines = np.unique(p.unit_lines[capped])
+    if not lines.size:
+        return []
+    k = np.minimum(np.searchsorted(lines, p.unit_lines), lines.size - 1)
+    on = lines[k] == p.unit_lines  # units of a capped line
+    length = np.bincount(k[on], weights=p.unit_length[on], minlength=lines.size)
+    capped_length = np.bincount(k[capped], weights=p.unit_length[capped], minlength=lines.size)
+    units = np.flatnonzero(capped)
+    units = units[np.lexsort((b.V[units], k[units]))]  # by line, then speed (stable: first unit on ties)
+    slowest = units[np.concatenate([[True], np.diff(k[units]) != 0])]
+    return [Slowdown(int(line), float(b.programmed[u]), float(b.V[u]), float(cl), float(ln), REASONS[b.reason[u]],
+                     joint_names[b.joint[u]] if b.joint[u] >= 0 else "")
+            for line, u, cl, ln in zip(lines.tolist(), slowest.tolist(), capped_length.tolist(), length.tolist())]

@@ -4,27 +4,41 @@ from __future__ import annotations
 import numpy as np
 
 
-def dh_frames(q: np.ndarray, d, a, alpha) -> np.ndarray:
-    """(k, n + 1, 4, 4) frames 0..n of the chain for q (k, n); frame 0 is the identity."""
+def dh_chain(q: np.ndarray, d, a, alpha) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """Frames 0..n of the chain for q (k, n) as their columns (x, y, z axes and origin), each (3, k).
+
+    With the columns r0, r1, r2, p of frame i-1 and y = r1 cos q - r0 sin q, frame i is
+    r0' = r0 cos q + r1 sin q, r1' = y cos α + r2 sin α, r2' = r2 cos α - y sin α,
+    p' = p + a r0' + d r2: a few vector operations per joint instead of a batched 4 × 4 product.
+    """
     q = np.atleast_2d(q)
     k, n = q.shape
-    out = np.empty((k, n + 1, 4, 4))
-    out[:, 0] = np.eye(4)
+    r0, r1, r2 = (np.repeat(np.eye(3)[:, j:j + 1], k, axis=1) for j in range(3))
+    p = np.zeros((3, k))
+    chain = [(r0, r1, r2, p)]
     for i in range(n):
         c, s = np.cos(q[:, i]), np.sin(q[:, i])
         ca, sa = np.cos(alpha[i]), np.sin(alpha[i])
-        A = np.zeros((k, 4, 4))
-        A[:, 0, 0], A[:, 0, 1], A[:, 0, 2], A[:, 0, 3] = c, -s * ca, s * sa, a[i] * c
-        A[:, 1, 0], A[:, 1, 1], A[:, 1, 2], A[:, 1, 3] = s, c * ca, -c * sa, a[i] * s
-        A[:, 2, 1], A[:, 2, 2], A[:, 2, 3] = sa, ca, d[i]
-        A[:, 3, 3] = 1.0
-        out[:, i + 1] = out[:, i] @ A
-    return out
+        y = r1 * c - r0 * s
+        r0 = r0 * c + r1 * s
+        p = p + a[i] * r0 + d[i] * r2
+        r1, r2 = y * ca + r2 * sa, r2 * ca - y * sa
+        chain.append((r0, r1, r2, p))
+    return chain
 
 
-def revolute_jacobian(frames: np.ndarray) -> np.ndarray:
+def frame_matrix(frame) -> np.ndarray:
+    """(k, 4, 4) homogeneous transforms of one frame of :func:`dh_chain`."""
+    k = frame[0].shape[1]
+    T = np.zeros((k, 4, 4))
+    for j, col in enumerate(frame):
+        T[:, :3, j] = col.T
+    T[:, 3, 3] = 1.0
+    return T
+
+
+def revolute_jacobian(chain) -> np.ndarray:
     """(k, 6, n) geometric Jacobian at the last frame's origin: joint i turns about z of frame i-1."""
-    z = frames[:, :-1, :3, 2]
-    o = frames[:, :-1, :3, 3]
-    p = frames[:, -1:, :3, 3]
-    return np.concatenate([np.cross(z, p - o), z], axis=2).transpose(0, 2, 1)
+    tip = chain[-1][3]
+    cols = [np.concatenate([np.cross(z, tip - o, axis=0), z]) for _, _, z, o in chain[:-1]]  # (6, k) each
+    return np.stack(cols, axis=2).transpose(1, 0, 2)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ik.kinematics.closed_form import ClosedForm
-from ik.kinematics.dh import dh_frames, revolute_jacobian
+from ik.kinematics.dh import dh_chain, frame_matrix, revolute_jacobian
 from ik.kinematics.two_link import two_link_ik
 from ik.se3 import inverse, rot, transform
 
@@ -39,16 +39,16 @@ class Kinematics(ClosedForm):
         self.revolute = np.ones(6, dtype=bool)
 
     def fk(self, q):
-        return self.base_T_dh @ dh_frames(q, self.d, self.a, self.alpha)[:, -1]
+        return self.base_T_dh @ frame_matrix(dh_chain(q, self.d, self.a, self.alpha)[-1])
 
     def jacobian(self, q):
         return self.fk_jacobian(q)[1]
 
     def fk_jacobian(self, q):
-        F = dh_frames(q, self.d, self.a, self.alpha)
-        J = revolute_jacobian(F)
+        chain = dh_chain(q, self.d, self.a, self.alpha)
+        J = revolute_jacobian(chain)
         R = self.base_T_dh[:3, :3]
-        return self.base_T_dh @ F[:, -1], np.concatenate([R @ J[:, :3], R @ J[:, 3:]], axis=1)
+        return self.base_T_dh @ frame_matrix(chain[-1]), np.concatenate([R @ J[:, :3], R @ J[:, 3:]], axis=1)
 
     def branch(self, T: np.ndarray, b: int, seed: np.ndarray | None = None) -> np.ndarray:
         """(k, 6) solutions on branch b, nan where the pose has none on it (elementwise, no batched matmuls)."""
@@ -89,9 +89,8 @@ class Kinematics(ClosedForm):
 
     def branch_of(self, q):
         q = np.atleast_2d(q)
-        F = dh_frames(q, self.d, self.a, self.alpha)
-        p5 = F[:, 5, :3, 3]
-        psi = np.arctan2(p5[:, 1], p5[:, 0])
+        p5 = dh_chain(q, self.d, self.a, self.alpha)[5][3]
+        psi = np.arctan2(p5[1], p5[0])
         shoulder = (np.cos(q[:, 0] - psi) < 0).astype(int)
         wrist = (np.sin(q[:, 4]) < 0).astype(int)
         elbow = (np.sin(q[:, 2]) < 0).astype(int)
