@@ -16,7 +16,7 @@ from planner.merge import merge_short_moves
 from planner.plan import Plan, PlanOptions, Slowdown, plan, slowdowns
 from planner.topp import topp_bound
 from planner.trajectory import Trajectory
-from planner.verify import Report, check_program, verify
+from planner.verify import Report, verify_program
 
 #: Chord tolerance for arcs (m) and longest via step on machines whose joints
 #: are not the tool's coordinates (joint-space interpolation leaves the line between via points).
@@ -103,10 +103,8 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     # blends may eat a line whole (half for each of its corners): merge what is left
     toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance, options.chord_tol), MIN_MOVE)
     via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step, progress)
-    progress("checking limits")
-    report = verify(planned.trajectory, machine.limits, machine_torque(machine), machine.servo_rate)
-    progress("checking feed and path")
-    report = check_program(report, planned.trajectory, machine, program.toolpath, stock)
+    progress("checking limits, feed and path")
+    report = verify_program(planned.trajectory, machine, program.toolpath, stock)
     bound = None
     if options.topp_bound:
         progress("time-optimal bound")

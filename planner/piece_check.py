@@ -2,9 +2,9 @@
 
 Each piece's r-th derivative (r = 0..3) is evaluated at the fixed NODES of
 planner.extrema (both ends included, so both sides of every breakpoint are
-seen) and, on every piece that could reach a limit (the nodes' Lebesgue bound),
-at the exact instants where it is extreme.  So the peak of a piece over its
-limit is exact, and no piece that can reach a limit is skipped.  A run of
+seen) and, on every piece that could reach a limit or exceed the largest value
+seen so far (the nodes' Lebesgue bound), at the exact instants where it is
+extreme.  So the peaks are exact, and no piece that can reach a limit is skipped.  A run of
 consecutive pieces over one limit is one violation: its peak, and the first
 instant over the limit, found on a fine grid of the run's first piece.
 """
@@ -21,7 +21,7 @@ from planner.trajectory import Trajectory
 REL_TOL = 1e-6
 ABS_TOL = 1e-9
 #: Pieces handled at once (bounds memory on long programs).
-CHUNK = 50_000
+CHUNK = 8192
 #: Samples of a violation's first piece that locate its first instant over the limit.
 ONSET_SAMPLES = 257
 
@@ -79,8 +79,10 @@ def check_order(traj: Trajectory, r: int, lo: np.ndarray, hi: np.ndarray) -> Ord
         worst_x[a:b] = np.take_along_axis(x, arg[:, None], 1)[:, 0]
         over[a:b] = over_limit(x, lo, hi).any(axis=1)
         if K - r - 1 >= 2:  # the derivative can be extreme inside the piece
-            reach = (LEBESGUE * np.abs(x - centre).max(axis=1) > half * (1 - 1e-9)
-                     if K - 1 - r <= NODES.size - 1 else np.ones((b - a, n), bool))
+            # pieces that could reach a limit, or pass the largest value seen so far (so the peak is exact)
+            seen = np.fmax(peak_dev, dev.max(axis=(0, 1)))
+            level = np.where(known, np.minimum(half * (1 - 1e-9), seen), np.inf)
+            reach = _bound(x, centre) > level if K - 1 - r <= NODES.size - 1 else np.ones((b - a, n), bool)
             piece, joint = np.nonzero(reach)
             if piece.size:
                 e = d[piece, 1:, joint] * np.arange(1, K - r)[None, :]
@@ -101,6 +103,15 @@ def check_order(traj: Trajectory, r: int, lo: np.ndarray, hi: np.ndarray) -> Ord
     over &= known[None, :]
     peak = np.where(known, peak_dev / scale, np.nan)
     return OrderCheck(peak, _runs(traj, r, over, worst, worst_x, lo, hi), checked)
+
+
+def _bound(x: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """(p, n) upper bound of |x(u) - centre| over each piece from its values x (p, nodes, n):
+    Λ · max |x - centre|, or |x(0) - centre| + Λ · max |x - x(0)| (the same bound on the
+    piece's change, much tighter where it changes little, as positions over a short piece)."""
+    start = x[:, :1]
+    return np.minimum(LEBESGUE * np.abs(x - centre).max(axis=1),
+                      np.abs(start[:, 0] - centre) + LEBESGUE * np.abs(x - start).max(axis=1))
 
 
 def _runs(traj, r, over, worst, worst_x, lo, hi) -> list[Run]:

@@ -297,20 +297,49 @@ def jumps(traj: Trajectory, limits: JointLimits) -> list[Violation]:
 def verify_program(traj: Trajectory, machine, toolpath=None, stock=None) -> Report:
     """Everything the report proves about ``traj`` on ``machine``: joint limits and torque
     (at the servo rate); with the programmed ``toolpath``, feed and path deviation per line;
-    with a ``planner.stock.Stock``, every rapid through material."""
+    with a ``planner.stock.Stock``, every rapid through material.
+
+    The limit check runs in a second thread beside the program's checks: they share
+    nothing, and both spend their time in numpy (and pinocchio) calls.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
     torque = machine.inverse_dynamics if machine.dynamics() is not None else None
-    report = verify(traj, machine.limits, torque, machine.servo_rate)
-    return report if toolpath is None else check_program(report, traj, machine, toolpath, stock)
+    if toolpath is None:
+        return verify(traj, machine.limits, torque, machine.servo_rate)
+    with ThreadPoolExecutor(1) as pool:
+        limits = pool.submit(verify, traj, machine.limits, torque, machine.servo_rate)
+        checks = program_checks(traj, machine, toolpath, stock)
+        return with_program_checks(limits.result(), checks)
+
+
+@dataclass(frozen=True)
+class ProgramChecks:
+    """The program's checks of a trajectory: feed and path (planner.path_check.PathCheck),
+    rapids through the stock, and what the stock was (None: not checked)."""
+
+    path: object
+    rapids: tuple[Violation, ...]
+    stock: str | None
+
+
+def program_checks(traj: Trajectory, machine, toolpath, stock=None) -> ProgramChecks:
+    """Feed and path deviation of ``traj`` against ``toolpath`` and, with ``stock``, rapids through material."""
+    from planner.path_check import check_path, tool_samples
+
+    samples = tool_samples(traj, machine, toolpath)
+    path = check_path(traj, machine, toolpath, samples)
+    rapids = () if stock is None else tuple(stock.check_rapids(samples, toolpath))
+    return ProgramChecks(path, rapids, None if stock is None else stock.describe())
+
+
+def with_program_checks(report: Report, checks: ProgramChecks) -> Report:
+    """``report`` (a limit check) with the program's checks added."""
+    return replace(report.with_violations(list(checks.path.violations) + list(checks.rapids)),
+                   path=checks.path, stock=checks.stock)
 
 
 def check_program(report: Report, traj: Trajectory, machine, toolpath, stock=None) -> Report:
     """``report`` (a limit check of ``traj``) with the program's checks added: feed and path
     deviation against ``toolpath`` and, with ``stock``, rapids through material."""
-    from planner.path_check import check_path, tool_samples
-
-    samples = tool_samples(traj, machine, toolpath)
-    path = check_path(traj, machine, toolpath, samples)
-    extra = list(path.violations)
-    if stock is not None:
-        extra += stock.check_rapids(samples, toolpath)
-    return replace(report.with_violations(extra), path=path, stock=None if stock is None else stock.describe())
+    return with_program_checks(report, program_checks(traj, machine, toolpath, stock))
