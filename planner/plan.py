@@ -36,8 +36,10 @@ REPAIR_ROUNDS = 10
 #: quintics' departure from q(s(t)) between knots (a few % of jerk at phase switches).
 ACCEL_MARGIN = 0.98
 JERK_MARGIN = 0.9
-#: Knots of the joint trajectory are at least this far apart (s), stops excepted.
-KNOT_GAP = 2e-5
+#: Knots of the joint trajectory are at least this far apart (s), stops excepted: a quintic
+#: only 20 µs long turned the rounding of its end states into 1.1x the jerk limit on the
+#: surfacing bench (one repair round of the whole plan for it); at 50 µs none do.
+KNOT_GAP = 5e-5
 #: Each repair lowers a bound a little more than the excess itself.
 REPAIR_MARGIN = 0.9
 
