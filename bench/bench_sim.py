@@ -6,10 +6,13 @@ issue's target is >= 100x real time for computed torque with pinocchio in the lo
 The peer integrates with semi-implicit Euler (one ABA per period); nctraj's rows
 are its three plant integrators: ``euler`` (one ABA, like for like), ``midpoint``
 (the default, two ABA, second order) and ``rk4`` (four ABA).  Absolute numbers
-move with machine load; the ratios are what to compare.
+move with machine load (printed: the 1-minute load average over the cores); the
+ratios are what to compare.  sim/simulate.py says what each integrator costs and
+how accurate it is.
 """
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -65,7 +68,8 @@ def main():
     model, tool = machine.dynamics()
     traj = reference()
     peer_s = min(peer(model, traj, 2000.0, 200.0) for _ in range(REPEATS))
-    print(f"UR5, {RATE:.0f} Hz servo, {DURATION:.0f} s simulated, best of {REPEATS}")
+    print(f"UR5, {RATE:.0f} Hz servo, {DURATION:.0f} s simulated, best of {REPEATS}, "
+          f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"  peer  plain loop, PD + aba (Euler, 1 ABA/period):   {DURATION / peer_s:7.0f}x real time")
     for integrator in ("euler", "midpoint", "rk4"):
         runs = [ours(model, tool, machine.limits, traj, integrator) for _ in range(REPEATS)]

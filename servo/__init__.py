@@ -1,6 +1,8 @@
 """Control laws of the notes, each a class with ``torque(t, q, qd, ref) -> tau``.
 
-``ref`` is (θ_d, θ̇_d, θ̈_d) at time t; q, qd are the measured joint state.
+``ref`` is (θ_d, θ̇_d, θ̈_d) at time t; q, qd are the measured joint state.  A law
+may define ``references(q_ref, qd_ref, qdd_ref)`` to turn the run's (N, n) reference
+into the N per-period ``ref`` it wants instead (ComputedTorque: its feedforward).
 ``make_controller`` builds one by its CLI name with gains given or derived
 from a bandwidth (servo.gains).
 """

@@ -55,15 +55,28 @@ class AugmentedPD(JointLaw):
 
 class ComputedTorque(JointLaw):
     """τ = M(θ)(θ̈_d + K_v ė + K_p e) + C(θ,θ̇)θ̇ + N(θ) (errata 6), one RNEA call:
-    with an exact model the error obeys ë + K_v ė + K_p e = 0."""
+    with an exact model the error obeys ë + K_v ė + K_p e = 0.
+
+    Its ``ref`` is the feedforward part θ̈_d + K_v θ̇_d + K_p θ_d of the commanded acceleration
+    (``references`` computes it for a whole run at once), so a period costs RNEA and four
+    vector operations.
+    """
 
     gain_units = "acceleration"
 
-    def torque(self, t, q, qd, ref):
+    def __init__(self, model, kp, kv):
         import pinocchio as pin
+        from functools import partial
 
-        qr, vr, ar = ref
-        return pin.rnea(self.model, self.data, q, qd, ar + self.kv * (vr - qd) + self.kp * (qr - q))
+        super().__init__(model, kp, kv)
+        self._rnea = partial(pin.rnea, model, self.data)
+
+    def references(self, q_ref, qd_ref, qdd_ref):
+        """Per-period feedforward θ̈_d + K_v θ̇_d + K_p θ_d of (N, n) reference rows."""
+        return qdd_ref + self.kv * qd_ref + self.kp * q_ref
+
+    def torque(self, t, q, qd, ref):
+        return self._rnea(q, qd, ref - self.kv * qd - self.kp * q)
 
 
 def joint_inertia_diagonal(model, q0: np.ndarray) -> np.ndarray:

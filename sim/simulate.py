@@ -6,13 +6,34 @@ M(θ)θ̈ + C(θ,θ̇)θ̇ + N(θ) = τ - τ_f over the period with τ held (zer
 which is what a digital servo does.  Friction acts implicitly after each step
 (Plant.friction_step).  Integrators, all on pinocchio's ABA:
 
-- ``midpoint`` (default): explicit midpoint rule, two ABA per step, second
-  order.  At 1 kHz it reproduces the held-torque plant (RK4 with sub-steps)
-  to ~1e-7 rad on a 6-axis arm.
-- ``euler``: semi-implicit Euler, one ABA per step, first order: ~1.4x faster,
-  but at 1 kHz it misstates a computed-torque tracking error by up to 5x and
-  lets the free UR5's energy drift ~15 J in 10 s.  For quick looks at long programs.
+- ``midpoint`` (default): explicit midpoint rule, two ABA per step, second order.
+- ``euler``: semi-implicit Euler, one ABA per step, first order.  For quick looks
+  at long programs.
 - ``rk4``: classic Runge-Kutta, four ABA per step, for accuracy checks.
+
+Measured on the UR5 at 1 kHz against the held-torque plant (RK4 with 8 sub-steps
+per period), max |θ - θ_ref| over the run:
+
+    case (1.5 s quintic unless noted)           midpoint  euler    rk4
+    computed torque, 20 mrad initial error       1.1e-6   1.1e-4   5e-12
+    computed torque, bench_sim reference (10 s)  3.7e-7   2.9e-5   2e-12
+    computed torque, 2 kg payload it lacks       2.1e-6   5.6e-4   1e-11
+    PD + gravity, default gains                  1.3e-6   2.3e-4   6e-12
+    energy drift, 10 s free fall (J)             0.065    15       7e-5
+
+so euler misstates a computed-torque tracking error by up to 5x (bench_sim: it
+reports 9e-6 rad where the plant tracks to 2.7e-5).  Midpoint's energy drift falls
+8x at 2 kHz (second order).  Two one-ABA schemes were measured and not kept:
+midpoint with the previous period's midpoint acceleration as the predictor (not
+the held-torque plant when τ jumps) is 3-20x less accurate than midpoint;
+velocity Verlet with the end-of-step acceleration carried over and corrected for
+the new torque by M⁻¹Δτ (exact under the hold) tracks as well as midpoint but
+drifts 8x more energy (0.52 J), and the correction (M⁻¹ and a 6x6 product) costs
+nearly what the saved ABA does (3 % faster).
+
+A computed-torque period with midpoint costs about 10 µs on the UR5 (bench/bench_sim.py,
+~95x real time): RNEA 1 µs and two ABA 3.5 µs (more in the loop than alone), ~14 numpy
+operations on 6-vectors at ~0.25-0.3 µs each, one row copy, the Python calls.
 """
 from __future__ import annotations
 
@@ -65,7 +86,7 @@ class SimResult:
 def reference(trajectory: Trajectory, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """θ_d, θ̇_d, θ̈_d at times ``t``; after the end the reference holds the final position at rest."""
     tc = np.clip(t, trajectory.start_time, trajectory.breaks[-1])
-    q, qd, qdd = (trajectory.evaluate(tc, k) for k in range(3))
+    q, qd, qdd = trajectory.states(tc, (0, 1, 2))
     after = t > trajectory.breaks[-1]
     qd[after] = 0.0
     qdd[after] = 0.0
@@ -73,41 +94,63 @@ def reference(trajectory: Trajectory, t: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def _acceleration(plant: Plant, data):
-    """θ̈ = ABA(θ, θ̇, τ): the plant's rigid-body forward dynamics (friction is applied per step)."""
+    """θ̈ = ABA(θ, θ̇, τ): the plant's rigid-body forward dynamics (friction is applied per step).
+
+    pinocchio 3's WORLD convention gives the same θ̈ as its default LOCAL one (to 1e-15 on
+    the UR5) and costs 1.75 instead of 1.95 µs a call there; pinocchio 2 has only that one.
+    """
     import pinocchio as pin
 
     aba, model = pin.aba, plant.model
-    return lambda q, qd, tau: aba(model, data, q, qd, tau)
+    if not hasattr(pin, "Convention"):
+        return lambda q, qd, tau: aba(model, data, q, qd, tau)
+    world = pin.Convention.WORLD
+    return lambda q, qd, tau: aba(model, data, q, qd, tau, world)
 
 
-def _euler(f, dt):
-    def step(q, qd, tau):
-        qd = qd + dt * f(q, qd, tau)
-        return q + dt * qd, qd
+# A step(q, qd, tau, q1, qd1) writes the state one period (or sub-step) later into q1, qd1:
+# the loop hands it the next record rows, so the state is never copied (a row copy costs
+# ~0.25 µs, as much as a vector operation).  q1, qd1 must not alias q, qd.  h is an (n,)
+# array because array × array costs ~0.25 µs in numpy on 6-vectors and scalar × array ~0.4.
+
+def _euler(f, h):
+    multiply = np.multiply
+
+    def step(q, qd, tau, q1, qd1):
+        multiply(h, f(q, qd, tau), qd1)
+        qd1 += qd
+        multiply(h, qd1, q1)
+        q1 += q
     return step
 
 
-def _midpoint(f, dt):
-    half = 0.5 * dt
+def _midpoint(f, h):
+    half, multiply = 0.5 * h, np.multiply
 
-    def step(q, qd, tau):
-        vm = qd + half * f(q, qd, tau)
-        return q + dt * vm, qd + dt * f(q + half * qd, vm, tau)
+    def step(q, qd, tau, q1, qd1):
+        vm = f(q, qd, tau)   # a new array: turned in place into θ̇ + h/2 θ̈
+        vm *= half
+        vm += qd
+        multiply(h, f(q + half * qd, vm, tau), qd1)
+        qd1 += qd
+        multiply(h, vm, q1)
+        q1 += q
     return step
 
 
-def _rk4(f, dt):
-    half, sixth = 0.5 * dt, dt / 6.0
+def _rk4(f, h):
+    half, sixth = 0.5 * h, h / 6.0
 
-    def step(q, qd, tau):
+    def step(q, qd, tau, q1, qd1):
         k1v = f(q, qd, tau)
         k2q = qd + half * k1v
         k2v = f(q + half * qd, k2q, tau)
         k3q = qd + half * k2v
         k3v = f(q + half * k2q, k3q, tau)
-        k4q = qd + dt * k3v
-        k4v = f(q + dt * k3q, k4q, tau)
-        return q + sixth * (qd + 2 * k2q + 2 * k3q + k4q), qd + sixth * (k1v + 2 * k2v + 2 * k3v + k4v)
+        k4q = qd + h * k3v
+        k4v = f(q + h * k3q, k4q, tau)
+        q1[:] = q + sixth * (qd + 2 * k2q + 2 * k3q + k4q)
+        qd1[:] = qd + sixth * (k1v + 2 * k2v + 2 * k3v + k4v)
     return step
 
 
@@ -115,26 +158,53 @@ INTEGRATOR_STEPS = {"midpoint": _midpoint, "euler": _euler, "rk4": _rk4}
 
 
 def _stepper(plant: Plant, data, dt: float, integrator: str, substeps: int):
+    """The period's step(q, qd, tau, q1, qd1): ``substeps`` steps of ``integrator``, each
+    followed by the friction step when the plant has friction."""
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
     if substeps < 1:
         raise ValueError("substeps must be >= 1")
     h = dt / substeps
-    one = INTEGRATOR_STEPS[integrator](_acceleration(plant, data), h)
+    one = INTEGRATOR_STEPS[integrator](_acceleration(plant, data), np.full(plant.n, h))
     if plant.has_friction:
         smooth, friction_step = one, plant.friction_step
 
-        def one(q, qd, tau):
-            q, qd = smooth(q, qd, tau)
-            return q, friction_step(data, q, qd, h)
+        def one(q, qd, tau, q1, qd1):
+            smooth(q, qd, tau, q1, qd1)
+            qd1[:] = friction_step(data, q1, qd1, h)
     if substeps == 1:
         return one
 
-    def step(q, qd, tau):
+    def step(q, qd, tau, q1, qd1):
         for _ in range(substeps):
-            q, qd = one(q, qd, tau)
-        return q, qd
+            one(q, qd, tau, q1, qd1)
+            q, qd = q1.copy(), qd1.copy()
     return step
+
+
+def _through_encoders(torque, resolution, rate: float, n: int):
+    """``torque`` as the law runs behind encoders of one count ``resolution``: it sees positions
+    rounded to a count and velocities from their backward difference (the true θ̇ in the first
+    period).  Without encoders (None) the law itself."""
+    if resolution is None:
+        return torque
+    res = np.broadcast_to(np.asarray(resolution, float), (n,)).copy()
+    previous = None
+
+    def sensed(t, q, qd, ref):
+        nonlocal previous
+        q_seen = np.round(q / res) * res
+        qd_seen = qd if previous is None else (q_seen - previous) * rate
+        previous = q_seen
+        return torque(t, q_seen, qd_seen, ref)
+    return sensed
+
+
+def _references(controller, q_ref, qd_ref, qdd_ref):
+    """The controller's per-period references: its own ``references`` of the whole run when it
+    has one (e.g. feedforward computed once, vectorised), else the (θ_d, θ̇_d, θ̈_d) rows."""
+    own = getattr(controller, "references", None)
+    return own(q_ref, qd_ref, qdd_ref) if own is not None else zip(q_ref, qd_ref, qdd_ref)
 
 
 def simulate(plant: Plant, controller, trajectory: Trajectory, rate: float, *,
@@ -159,47 +229,37 @@ def simulate(plant: Plant, controller, trajectory: Trajectory, rate: float, *,
     n = plant.n
     if q_ref.shape[1] != n:
         raise ValueError(f"trajectory has {q_ref.shape[1]} joints, the machine {n}")
-    q = np.array(q_ref[0] if q0 is None else q0, dtype=float)
-    qd = np.array(qd_ref[0] if qd0 is None else qd0, dtype=float)
 
     data = plant.model.createData()
     step = _stepper(plant, data, dt, integrator, substeps)
-    torque = controller.torque
+    torque = _through_encoders(controller.torque, encoder_resolution, rate, n)
     records = getattr(controller, "estimates", None) is not None
-    out_q = np.empty((steps, n))
-    out_qd = np.empty((steps, n))
+    out_q = np.empty((steps + 1, n))  # row k + 1 is written by the step of period k
+    out_qd = np.empty((steps + 1, n))
+    out_q[0] = q_ref[0] if q0 is None else q0
+    out_qd[0] = qd_ref[0] if qd0 is None else qd0
     out_tau = np.empty((steps, n))
     out_est = np.empty((steps, len(controller.estimates))) if records else None
     lo, hi = -plant.torque_limit, plant.torque_limit
-    clip = plant.saturates
-    res = None if encoder_resolution is None else np.broadcast_to(
-        np.asarray(encoder_resolution, float), (n,)).copy()
-    q_seen_prev = None
+    clip, minimum, maximum, check = plant.saturates, np.minimum, np.maximum, DIVERGENCE_CHECK
+    periods = zip(t.tolist(), _references(controller, q_ref, qd_ref, qdd_ref), out_q[1:], out_qd[1:])
+    q, qd = out_q[0], out_qd[0]
     diverged_at = None
 
     with np.errstate(over="ignore", invalid="ignore"):  # divergence is reported, not warned
-        for k, (tk, ref) in enumerate(zip(t.tolist(), zip(q_ref, qd_ref, qdd_ref))):
-            out_q[k] = q
-            out_qd[k] = qd
-            if res is None:
-                tau = torque(tk, q, qd, ref)
-            else:
-                q_seen = np.round(q / res) * res
-                qd_seen = qd if q_seen_prev is None else (q_seen - q_seen_prev) * rate
-                q_seen_prev = q_seen
-                tau = torque(tk, q_seen, qd_seen, ref)
+        for k, (tk, ref, q1, qd1) in enumerate(periods):
+            tau = torque(tk, q, qd, ref)
             out_tau[k] = tau
             if records:
                 out_est[k] = controller.estimates
-            if clip:
-                tau = np.minimum(np.maximum(tau, lo), hi)
-            q, qd = step(q, qd, tau)
-            if k % DIVERGENCE_CHECK == 0 and not np.abs(qd).max() < DIVERGED_SPEED:   # also catches nan
+            step(q, qd, minimum(maximum(tau, lo), hi) if clip else tau, q1, qd1)
+            if k % check == 0 and not np.abs(qd1).max() < DIVERGED_SPEED:   # also catches nan
                 fine = np.abs(out_qd[:k + 1]).max(axis=1) < DIVERGED_SPEED
                 fine &= np.all(np.isfinite(out_q[:k + 1]) & np.isfinite(out_tau[:k + 1]), axis=1)
                 steps = max(1, int(np.argmin(fine)) if not fine.all() else k + 1)
                 diverged_at = float(t[steps - 1])
                 break
+            q, qd = q1, qd1
 
     t, q_ref, qd_ref, qdd_ref = t[:steps], q_ref[:steps], qd_ref[:steps], qdd_ref[:steps]
     out_q, out_qd, out_tau = out_q[:steps], out_qd[:steps], out_tau[:steps]

@@ -94,3 +94,22 @@ def test_model_based_laws_track_better_than_pd(kit, better):
         return np.sqrt(np.mean(r.error ** 2))
 
     assert rms(better) < 0.1 * rms("pd-gravity") < rms("pd")
+
+
+def test_computed_torque_feedforward_gives_the_textbook_law(kit):
+    # ComputedTorque precomputes θ̈_d + K_v θ̇_d + K_p θ_d for the run (its ``references``) and
+    # per period subtracts the feedback; τ must be M(θ)(θ̈_d + K_v ė + K_p e) + C(θ,θ̇)θ̇ + N(θ).
+    model, _ = kit.sample_arm()
+    kp, kv = np.linspace(100.0, 400.0, 6), np.linspace(20.0, 40.0, 6)
+    ct = ComputedTorque(model, kp, kv)
+    rng = np.random.default_rng(7)
+    q_ref, qd_ref, qdd_ref = rng.normal(size=(3, 5, 6))
+    q, qd = q_ref + 0.1 * rng.normal(size=(5, 6)), qd_ref + 0.3 * rng.normal(size=(5, 6))
+    data = model.createData()
+    for k, ref in enumerate(ct.references(q_ref, qd_ref, qdd_ref)):
+        M = pin.crba(model, data, q[k])
+        M = np.triu(M) + np.triu(M, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q[k], qd[k])
+        N = pin.computeGeneralizedGravity(model, data, q[k])
+        u = qdd_ref[k] + kv * (qd_ref[k] - qd[k]) + kp * (q_ref[k] - q[k])
+        assert np.allclose(ct.torque(0.0, q[k], qd[k], ref), M @ u + C @ qd[k] + N, rtol=1e-10, atol=1e-9)
