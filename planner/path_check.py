@@ -144,16 +144,14 @@ def _urdf_motion(machine, q, qd):
     from planner.tool_kinematics import FrameMotion
 
     try:
-        motion = FrameMotion(dyn[0], dyn[1], tuple(machine.joint_names))
+        motion = FrameMotion(dyn[0], dyn[1], tuple(machine.joint_names), np.linalg.inv(machine.base_T_work))
     except ValueError:
         return None
-    T = np.linalg.inv(machine.base_T_work)
     probe = np.unique(np.linspace(0, len(q) - 1, FK_PROBES).astype(int))
     p, _ = motion(q[probe], qd[probe])
-    if np.abs(p @ T[:3, :3].T + T[:3, 3] - machine.tool_position(q[probe])).max() > FK_AGREEMENT:
+    if np.abs(p - machine.tool_position(q[probe])).max() > FK_AGREEMENT:
         return None
-    pos, vel = motion(q, qd)
-    return pos @ T[:3, :3].T + T[:3, 3], vel @ T[:3, :3].T
+    return motion(q, qd)
 
 
 def sample_times(traj: Trajectory, rate: float) -> np.ndarray:
@@ -179,6 +177,18 @@ class SegmentGeometry:
         self.arc_of = np.full(len(tp), -1)
         self.arc_of[self.arc_rows] = np.arange(self.arc_rows.size)
         self.arcs = _ArcGeometry(tp, self.arc_rows) if self.arc_rows.size else None
+        # a sphere holding each segment: chords about their middle; arcs about their axis
+        # point halfway up, holding the cylinder of their largest radius and their height
+        self.centre = 0.5 * (tp.start + tp.end)
+        self.radius = 0.5 * np.linalg.norm(tp.end - tp.start, axis=1)
+        if self.arcs is not None:
+            g = self.arcs
+            self.centre[self.arc_rows] = g.center + g.axis * (0.5 * (g.h0 + g.h1))[:, None]
+            self.radius[self.arc_rows] = np.hypot(np.maximum(g.r0, g.r1), 0.5 * (g.h1 - g.h0))
+
+    def lower_bound(self, p: np.ndarray, seg: np.ndarray) -> np.ndarray:
+        """(m,) a cheap lower bound of :meth:`distance` (the distance to the segment's sphere)."""
+        return np.maximum(np.linalg.norm(p - self.centre[seg], axis=1) - self.radius[seg], 0.0)
 
     def distance(self, p: np.ndarray, seg: np.ndarray) -> np.ndarray:
         """(m,) distance of point p[i] from segment seg[i]."""
@@ -310,9 +320,16 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
     deviation = np.full(line.size, np.inf)
     own = np.full(line.size, np.inf)  # distance to the nearest row of the sample's own line
     seg = lo.copy()
-    for k in range(int((hi - lo).max()) if line.size else 0):  # k-th candidate of every sample that has one
+    width = int((hi - lo).max()) if line.size else 0
+    # the rows of each sample's own line first; then a row of another line is measured only
+    # where it may be nearer than the best yet
+    for own_line, k in [(True, k) for k in range(width)] + [(False, k) for k in range(width)]:
         i = np.flatnonzero(lo + k < hi)
         rows = lo[i] + k
+        keep = (tp.line[rows] == line[i]) == own_line
+        if not own_line:
+            keep &= geometry.lower_bound(p[i], rows) < deviation[i]
+        i, rows = i[keep], rows[keep]
         d = geometry.distance(p[i], rows)
         deviation[i] = np.minimum(deviation[i], d)
         same = tp.line[rows] == line[i]

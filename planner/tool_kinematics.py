@@ -1,11 +1,12 @@
 """Tool-tip position and velocity of a pinocchio model, vectorised over samples.
 
 The program checks need the tool tip p(t) and its velocity J(q) q̇ at
-hundreds of thousands of samples.  Here the kinematic chain is walked once
-(a handful of joints) while every step is a numpy operation on all samples
-at once, vectors stored component-major (3, k) so each step is a few
-contiguous elementwise passes; pinocchio's conventions (joint placement times
-joint motion, velocities in joint-local frames).  Only 1-DoF revolute and
+hundreds of thousands of samples.  Here the kinematic chain is walked once,
+from the tool frame back to the root (a handful of joints), while every step
+is a numpy operation on all samples at once: vectors stored component-major
+(3, k), turned by each joint (Rodrigues) and its constant placement, so no
+3 × 3 products per sample; pinocchio's conventions (joint placement times
+joint motion).  Only 1-DoF revolute and
 prismatic joints, the machines' kind.  The URDF model is a second,
 independent forward kinematics: :func:`planner.path_check.tool_motion` uses it
 only after it agrees with the machine's own on sample poses, and tests
@@ -15,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Samples per vectorised pass (bounds the (3, 3, k) temporaries).
+#: Samples per vectorised pass (bounds the (3, k) temporaries).
 CHUNK = 50_000
 
 
@@ -24,29 +25,23 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
-def _rot(R: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """R x for R (3, 3, k) or (3, 3, 1) and x (3, k)."""
-    return R[:, 0] * x[0] + R[:, 1] * x[1] + R[:, 2] * x[2]
-
-
-def _rot_t(R: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Rᵀ x."""
-    return R[0] * x[0] + R[1] * x[1] + R[2] * x[2]
-
-
-def _matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A B for (3, 3, k) stacks (either may be (3, 3, 1))."""
-    return A[:, 0, None] * B[None, 0] + A[:, 1, None] * B[None, 1] + A[:, 2, None] * B[None, 2]
+def _turn(a: np.ndarray, c: np.ndarray, s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """x (3, k) turned about the unit axis a (3,) by the angles with cosines c and sines s (k,)
+    (Rodrigues: x c + (a × x) s + a (a·x)(1 - c))."""
+    ax = a @ x
+    return x * c + _cross(a[:, None], x) * s + a[:, None] * (ax * (1.0 - c))
 
 
 class FrameMotion:
     """Position and linear velocity of frame ``frame_id`` of ``model`` for machine joints ``joint_names``."""
 
-    def __init__(self, model, frame_id: int, joint_names: tuple[str, ...] = ()):
+    def __init__(self, model, frame_id: int, joint_names: tuple[str, ...] = (), world: np.ndarray | None = None):
+        """``world``: a 4 × 4 transform from the model's world frame to the one results are wanted in."""
         frame = model.frames[frame_id]
         self.nv = model.nv
-        self.frame_R = np.array(frame.placement.rotation)[:, :, None]
         self.frame_p = np.array(frame.placement.translation)[:, None]
+        W = np.eye(4) if world is None else np.asarray(world, float)
+        self.world_R, self.world_p = W[:3, :3], W[:3, 3:]
         self.chain = []  # (placement R, placement p, axis (3, 1), revolute, index in v), base to frame
         i = int(frame.parentJoint)
         while i > 0:
@@ -60,7 +55,7 @@ class FrameMotion:
             if revolute and np.linalg.norm(S[:3]) > 1e-12:
                 raise ValueError(f"joint {model.names[i]}: helical joints are not supported")
             M = model.jointPlacements[i]
-            self.chain.insert(0, (np.array(M.rotation)[:, :, None], np.array(M.translation)[:, None],
+            self.chain.insert(0, (np.array(M.rotation), np.array(M.translation)[:, None],
                                   (S[3:] if revolute else S[:3])[:, None], revolute, j.idx_v))
             i = int(model.parents[i])
         names = tuple(joint_names)
@@ -70,7 +65,7 @@ class FrameMotion:
             self.column = np.arange(model.nv)
 
     def __call__(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(k, 3) positions and (k, 3) linear velocities of the frame in the model's world frame."""
+        """(k, 3) positions and (k, 3) linear velocities of the frame in the world frame."""
         pos, vel = np.empty((len(q), 3)), np.empty((len(q), 3))
         for s in range(0, len(q), CHUNK):
             p, v = self._motion(q[s:s + CHUNK], qd[s:s + CHUNK])
@@ -83,23 +78,24 @@ class FrameMotion:
         return out
 
     def _motion(self, q, qd):
+        """Tip position x and velocity u walked from the frame back to the root: with x, u in
+        the frame of joint i, in its parent's frame they are x' = R0 Rj x + p0 and
+        u' = R0 Rj (u + q̇ a × x) (revolute; Rj turns about a, so it commutes with a ×),
+        x' = R0 (x + a q) + p0 and u' = R0 (u + a q̇) (prismatic).  Only rotations of vectors:
+        no 3 × 3 products per sample."""
         q, qd = self._model(q), self._model(qd)
         k = q.shape[1]
-        oR, op = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, k)), np.zeros((3, k))
-        v, w = np.zeros((3, k)), np.zeros((3, k))
-        for R0, p0, axis, revolute, iv in self.chain:
+        x = np.repeat(self.frame_p, k, axis=1)
+        u = np.zeros((3, k))
+        for R0, p0, axis, revolute, iv in reversed(self.chain):
+            a = axis[:, 0]
             if revolute:
-                a = axis[:, 0]
-                K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-                Rj = np.eye(3)[:, :, None] + K[:, :, None] * np.sin(q[iv]) + (K @ K)[:, :, None] * (1 - np.cos(q[iv]))
-                R, p = _matmul(R0, Rj), np.broadcast_to(p0, (3, k))
+                u = u + _cross(axis, x) * qd[iv]
+                c, s = np.cos(q[iv]), np.sin(q[iv])
+                x, u = _turn(a, c, s, x), _turn(a, c, s, u)
             else:
-                R, p = np.broadcast_to(R0, (3, 3, k)), p0 + _rot(R0, axis * q[iv])
-            op = op + _rot(oR, p)
-            oR = _matmul(oR, R)
-            v, w = _rot_t(R, v + _cross(w, p)), _rot_t(R, w)  # parent motion in the child frame
-            if revolute:
-                w = w + axis * qd[iv]
-            else:
-                v = v + axis * qd[iv]
-        return op + _rot(oR, self.frame_p), _rot(oR, v + _cross(w, self.frame_p))
+                x = x + axis * q[iv]
+                u = u + axis * qd[iv]
+            x = R0 @ x + p0
+            u = R0 @ u
+        return self.world_R @ x + self.world_p, self.world_R @ u
