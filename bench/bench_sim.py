@@ -43,39 +43,52 @@ def reference() -> Trajectory:
     return Trajectory.concatenate([quintic(q0, q1, DURATION / 2), quintic(q1, q0, DURATION / 2)])
 
 
-def peer(model, traj: Trajectory, kp: float, kv: float) -> float:
-    """The plain loop: PD + semi-implicit Euler around aba, reference sampled up front."""
+def clocks() -> np.ndarray:
+    """(wall, CPU) seconds now: CPU time leaves out what other processes take from us."""
+    return np.array([time.perf_counter(), time.process_time()])
+
+
+def peer(model, traj: Trajectory, kp: float, kv: float) -> np.ndarray:
+    """The plain loop: PD + semi-implicit Euler around aba, reference sampled up front; (wall, CPU) s."""
     data = model.createData()
     t, Q, QD, _ = traj.sample(RATE)
     q, v, dt = Q[0].copy(), QD[0].copy(), 1.0 / RATE
-    start = time.perf_counter()
+    start = clocks()
     for qr, vr in zip(Q, QD):
         tau = kp * (qr - q) + kv * (vr - v)
         v = v + dt * pin.aba(model, data, q, v, tau)
         q = q + dt * v
-    return time.perf_counter() - start
+    return clocks() - start
 
 
-def ours(model, tool, limits, traj: Trajectory, integrator: str) -> tuple[float, float]:
+def ours(model, tool, limits, traj: Trajectory, integrator: str) -> tuple[np.ndarray, float]:
+    """nctraj's loop with computed torque: ((wall, CPU) s, max |e|)."""
     plant = Plant.build(model, tool, torque_limit=limits.torque)
-    start = time.perf_counter()
+    start = clocks()
     r = simulate(plant, ComputedTorque(model, 400.0, 40.0), traj, RATE, integrator=integrator)
-    return time.perf_counter() - start, float(np.abs(r.error).max())
+    return clocks() - start, float(np.abs(r.error).max())
 
 
 def main():
     machine = ik.load_machine("ur5")
     model, tool = machine.dynamics()
     traj = reference()
-    peer_s = min(peer(model, traj, 2000.0, 200.0) for _ in range(REPEATS))
+    integrators = ("euler", "midpoint", "rk4")
+    peer_runs, runs = [], {i: [] for i in integrators}
+    for _ in range(REPEATS):   # interleaved, so that load changes hit all rows alike
+        peer_runs.append(peer(model, traj, 2000.0, 200.0))
+        for integrator in integrators:
+            runs[integrator].append(ours(model, tool, machine.limits, traj, integrator))
+    peer_s = np.min(peer_runs, axis=0)
     print(f"UR5, {RATE:.0f} Hz servo, {DURATION:.0f} s simulated, best of {REPEATS}, "
-          f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print(f"  peer  plain loop, PD + aba (Euler, 1 ABA/period):   {DURATION / peer_s:7.0f}x real time")
-    for integrator in ("euler", "midpoint", "rk4"):
-        runs = [ours(model, tool, machine.limits, traj, integrator) for _ in range(REPEATS)]
-        wall = min(w for w, _ in runs)
-        print(f"  nctraj computed torque, {integrator:8s} plant:            {DURATION / wall:7.0f}x real time"
-              f"  (ratio to peer {peer_s / wall:.2f}, max |e| {runs[0][1]:.1e} rad)")
+          f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; x real time (per CPU second)")
+    print(f"  peer  plain loop, PD + aba (Euler, 1 ABA/period):   "
+          f"{DURATION / peer_s[0]:5.0f}x ({DURATION / peer_s[1]:.0f}x)")
+    for integrator in integrators:
+        best = np.min([w for w, _ in runs[integrator]], axis=0)
+        print(f"  nctraj computed torque, {integrator:8s} plant:            "
+              f"{DURATION / best[0]:5.0f}x ({DURATION / best[1]:.0f}x)  ratio to peer {peer_s[0] / best[0]:.2f} "
+              f"({peer_s[1] / best[1]:.2f}), max |e| {runs[integrator][0][1]:.1e} rad")
 
 
 if __name__ == "__main__":

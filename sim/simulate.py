@@ -31,9 +31,10 @@ the new torque by M⁻¹Δτ (exact under the hold) tracks as well as midpoint b
 drifts 8x more energy (0.52 J), and the correction (M⁻¹ and a 6x6 product) costs
 nearly what the saved ABA does (3 % faster).
 
-A computed-torque period with midpoint costs about 10 µs on the UR5 (bench/bench_sim.py,
-~95x real time): RNEA 1 µs and two ABA 3.5 µs (more in the loop than alone), ~14 numpy
-operations on 6-vectors at ~0.25-0.3 µs each, one row copy, the Python calls.
+A computed-torque period with midpoint costs about 10 µs on the UR5 (bench/bench_sim.py:
+~98x real time per CPU second, a plain PD + one-ABA loop ~195x): RNEA 1 µs, two ABA
+3.5-4 µs, 14 numpy operations on 6-vectors at ~0.25 µs each (saturation alone 0.6 µs),
+the τ record 0.4 µs, reading the reference 0.25 µs, the Python calls.
 """
 from __future__ import annotations
 
