@@ -11,8 +11,8 @@ which is what a digital servo does.  Friction acts implicitly after each step
   at long programs.
 - ``rk4``: classic Runge-Kutta, four ABA per step, for accuracy checks.
 
-Measured on the UR5 at 1 kHz against the held-torque plant (RK4 with 8 sub-steps
-per period), max |θ - θ_ref| over the run:
+Measured on the UR5 at 1 kHz: max |θ - θ_true| over the run (rad), θ_true the
+held-torque plant integrated by RK4 with 8 sub-steps per period:
 
     case (1.5 s quintic unless noted)           midpoint  euler    rk4
     computed torque, 20 mrad initial error       1.1e-6   1.1e-4   5e-12
@@ -27,7 +27,7 @@ reports 9e-6 rad where the plant tracks to 2.7e-5).  Midpoint's energy drift fal
 midpoint with the previous period's midpoint acceleration as the predictor (not
 the held-torque plant when τ jumps) is 3-20x less accurate than midpoint;
 velocity Verlet with the end-of-step acceleration carried over and corrected for
-the new torque by M⁻¹Δτ (exact under the hold) tracks as well as midpoint but
+the new torque by M⁻¹Δτ (so the held torque is honoured) tracks as well as midpoint but
 drifts 8x more energy (0.52 J), and the correction (M⁻¹ and a 6x6 product) costs
 nearly what the saved ABA does (3 % faster).
 
