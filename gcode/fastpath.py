@@ -14,31 +14,20 @@ on a line move, ...) the run is handed back to it, so errors are its errors.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 
 from .arcs import linuxcnc_radius_check
 from .errors import LineError
+from .expressions import NUMBER
 from .lexer import split_comments
 from .modal import MM, PLANES
 from .toolpath import ARC, LINEAR, RAPID
 
 MIN_RUN = 8
-WINDOW = 65536
+WINDOW = 16384
 DEG = math.pi / 180.0
 _LETTERS = "GXYZABCIJKRFN"
-
-
-def _table(chars: str) -> np.ndarray:
-    t = np.zeros(256, dtype=bool)
-    t[np.frombuffer(chars.encode(), np.uint8)] = True
-    return t
-
-
-_NUMCH = _table("0123456789.+-")
-_SPACE = _table(" \t\r")
-_MARK = ~_NUMCH & ~_SPACE
 
 
 class FastPath:
@@ -48,6 +37,7 @@ class FastPath:
     def __init__(self, lines: list[str], interp):
         self.lines = lines
         self.letters = _LETTERS + ("E" if interp.d.flag_words else "")
+        self.classes = _classes(self.letters)
         self.windows: dict[int, _Window] = {}
         self.blocked_until = -1
 
@@ -58,7 +48,7 @@ class FastPath:
             self.windows.clear()                      # the program counter only moves forward
             a = k * WINDOW
             chunk = self.lines[a:a + WINDOW]
-            w = self.windows[k] = _Window(a, "\n".join(chunk) + "\n", len(chunk), self.letters)
+            w = self.windows[k] = _Window(a, "\n".join(chunk) + "\n", len(chunk), self.letters, self.classes)
         return w
 
     def try_run(self, it, pc: int) -> int:
@@ -86,95 +76,126 @@ class FastPath:
 
 
 class _Window:
-    """Plain-line classification and word table of ``n`` lines starting at line ``start``."""
+    """Plain-line classification and word table of ``n`` lines starting at line ``start``.
 
-    def __init__(self, start: int, text: str, n: int, letters: str):
+    Spaces go first (the lexer ignores them), so a plain line is letter, number, letter,
+    number, ...: the letters and newlines (the marks) delimit the numbers, and every
+    check is an operation on the marks or on the numbers.
+    """
+
+    def __init__(self, start: int, text: str, n: int, letters: str, classes: bytes):
         self.start = start
-        self.letters = letters
-        self.plain = np.zeros(n, dtype=bool)
-        self.run_end = np.zeros(n, dtype=np.int64)
-        b = _blank_comments(text, np.frombuffer(text.encode("ascii", "replace"), np.uint8))
-        # (np.take: a gather several times faster than fancy indexing here)
-        isnum = _NUMCH.take(b)
-        # marks: every letter, newline or stray character; a number belongs to the mark before it
-        marks = np.flatnonzero(_MARK.take(b))
-        mk = b.take(marks)
-        is_nl = mk == 10
-        if int(is_nl.sum()) != n:   # a line break str.splitlines knows but "\n" does not: stay slow
-            return
-        mark_line = np.cumsum(is_nl) - is_nl        # line of each mark (a newline ends its line)
+        b = text.encode("ascii", "replace")
+        if b"(" in b or b";" in b:
+            b = _blank_comments(text, b)
+        c = b.translate(None, b" \t\r") + bytes(8)        # (padding: _numbers reads 8 bytes)
+        k = np.frombuffer(c.translate(classes), np.uint8)[:-8]
+        marks = np.flatnonzero(k)
+        kind = k.take(marks)
+        is_nl = kind == 1
+        tok_line = np.cumsum(is_nl)            # the line of the number after each mark
+        length = np.diff(marks) - 1            # its length (the last mark is the final newline)
         plain = np.ones(n + 1, dtype=bool)
-        plain[mark_line[~_table(self.letters + self.letters.lower() + "\n").take(mk)]] = False
-        mk = mk & np.uint8(0xDF)                    # upper-case letters (newline stays 10)
-        d = np.diff(isnum.view(np.int8))
-        starts = np.flatnonzero(d == 1) + 1
-        ends = np.flatnonzero(d == -1) + 1
-        if isnum[0]:
-            starts = np.concatenate(([0], starts))
-        owner = np.searchsorted(marks, starts) - 1              # mark before each number
-        lone = owner < 0
-        owner[lone] = 0
-        own_nl = is_nl.take(owner)
-        tok_line = np.where(lone, 0, mark_line.take(owner) + own_nl)
-        plain[tok_line[lone | own_nl]] = False                   # a number after no letter
-        count = np.bincount(owner[~lone], minlength=marks.size)
-        plain[mark_line[~is_nl & (count != 1)]] = False          # a letter with 0 or 2+ numbers
-        plain = plain[:n]
-        # Numbers of plain lines, parsed in one C call: letters and other lines' numbers
-        # blanked.  A malformed number ("1.2.3", "-", "1-2") makes the count disagree, and
-        # then the whole program takes the block interpreter, which reports it.
-        keep = plain.take(tok_line)
-        if not keep.any():
-            return
-        buf = b.copy()
-        for s0, e0 in zip(starts[~keep].tolist(), ends[~keep].tolist()):
-            buf[s0:e0] = 32
-        buf[marks] = 32
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                values = np.fromstring(buf.tobytes(), sep=" ")  # noqa: NPY201
-        except ValueError:            # NumPy >= 2.x refuses unreadable data outright
-            return
-        rows = tok_line[keep]
-        if values.size != rows.size:
-            return
-        word = mk.take(owner[keep])
-        # one (line, letter) table filled by a single scatter; a letter twice on a line
-        # shows as a token whose slot a later token took
-        nl_ = len(self.letters)
-        col_of = np.zeros(256, dtype=np.int64)
-        col_of[np.frombuffer(self.letters.encode(), np.uint8)] = np.arange(nl_)
-        slot = col_of.take(word) * n + rows
-        table = np.full(n * nl_, np.nan)
-        table[slot] = values
-        taker = np.empty(n * nl_, dtype=np.int64)
-        tok = np.arange(slot.size)
-        taker[slot] = tok
-        plain[rows[taker.take(slot) != tok]] = False
-        is_n = word == ord("N")
+        # a letter without a number, a number after no letter, a stray character
+        plain[tok_line[:-1][((length == 0) != is_nl[:-1]) | (kind[:-1] == 255)]] = False
+        plain[0] &= marks[0] == 0
+        w = np.flatnonzero((kind[:-1] > 1) & (kind[:-1] < 255))
+        letter = kind.take(w) - 2
+        line = tok_line.take(w)
+        values, ok = _numbers(c, marks.take(w) + 1, length.take(w))
+        plain[line[~ok]] = False
+        # N only first, and unsigned (the lexer reads it as n[0-9]+(.[0-9]*)?)
+        is_n = letter == letters.index("N")
         if is_n.any():
-            first = np.ones(rows.size, dtype=bool)
-            first[1:] = rows[1:] != rows[:-1]
-            plain[rows[is_n & ~first]] = False                    # N only first
-        table = table.reshape(nl_, n)
-        self.cols = {ch: table[k] for k, ch in enumerate(self.letters)}
+            first = np.frombuffer(c, np.uint8).take(marks.take(w[is_n]) + 1)
+            after_nl = np.concatenate(([True], is_nl)).take(w[is_n])
+            plain[line[is_n][~after_nl | (first < 48) | (first > 57)]] = False
+        # one (letter, line) table of the letters present; a letter twice on a line
+        # shows as a slot counted twice
+        present = np.flatnonzero(np.bincount(letter, minlength=len(letters)))
+        col_of = np.zeros(len(letters), dtype=np.int64)
+        col_of[present] = np.arange(present.size)
+        slot = col_of.take(letter) * n + line
+        plain[line[np.bincount(slot, minlength=present.size * n).take(slot) > 1]] = False
+        table = np.full((present.size, n), np.nan)
+        table.reshape(-1)[slot] = values
+        absent = np.full(n, np.nan)
+        self.cols = {ch: absent for ch in letters}
+        self.cols.update((letters[p], table[j]) for j, p in enumerate(present.tolist()))
         g = self.cols["G"]
-        plain[~np.isnan(g) & ~np.isin(g, (0.0, 1.0, 2.0, 3.0))] = False
-        plain[self.cols["F"] < 0] = False
-        self.plain = plain
+        plain[:n][~(np.isnan(g) | (g == 0) | (g == 1) | (g == 2) | (g == 3))] = False
+        plain[:n][self.cols["F"] < 0] = False
+        self.plain = plain = plain[:n]
         brk = np.append(np.flatnonzero(~plain), n)
         self.run_end = brk[np.searchsorted(brk, np.arange(n))]
 
 
-def _blank_comments(text: str, b: np.ndarray) -> np.ndarray:
+def _classes(letters: str) -> bytes:
+    """A bytes.translate table: number characters 0, newline 1, the word letters (either
+    case) 2 + their index in ``letters``, anything else 255."""
+    t = bytearray(b"\xff" * 256)
+    for ch in b"0123456789.+-":
+        t[ch] = 0
+    t[10] = 1
+    for k, ch in enumerate(letters.encode()):
+        t[ch] = t[ch | 0x20] = 2 + k
+    return bytes(t)
+
+
+_U = np.uint64
+_LOW_BYTES = np.array([(1 << (8 * k)) - 1 for k in range(9)], dtype=_U)   # the low k bytes set
+_POW10 = 10.0 ** np.arange(9)
+
+
+def _bytes(value: int) -> np.uint64:
+    """``value`` in every byte of a 64-bit word."""
+    return _U(value * 0x0101010101010101)
+
+
+def _numbers(c: bytes, s: np.ndarray, n: np.ndarray):
+    """The values of the numbers ``c[s:s+n]`` (as the lexer reads them: a sign, digits and at
+    most one dot) and which of them are well formed; ``c`` is padded by 8 bytes.
+
+    Numbers of up to 8 characters after the sign are read 8 bytes at a time (SWAR): the
+    dot taken out, the digits checked and summed in 3 multiply-add steps to an integer
+    m < 10^8, and m / 10^k is the correctly rounded value, the one ``float`` gives (both
+    are exact before the one division).  Longer ones are read by ``float``.
+    """
+    first = np.frombuffer(c, np.uint8).take(s)
+    neg = first == 45
+    sign = neg | (first == 43)
+    s = s + sign
+    n = n - sign
+    keep = _LOW_BYTES.take(n, mode="clip")
+    u = np.ndarray((len(c) - 7,), dtype="<u8", buffer=c, strides=(1,))[s] & keep
+    z = (u ^ _bytes(0x2E)) | ~keep                    # zero bytes where the dots are
+    h = (z - _bytes(1)) & ~z & _bytes(0x80)
+    low = h & (_U(0) - h)                             # the first dot's top bit
+    before = (low >> _U(7)) - _U(1)                   # the bytes before it (all when none)
+    after = keep & ~((before << _U(8)) | _U(0xFF))    # the bytes after it
+    digits = n - (low != 0)
+    t = ((u & before) | ((u & after) >> _U(8))) ^ (_LOW_BYTES.take(digits, mode="clip") & _bytes(0x30))
+    ok = ((t & _bytes(0xF0)) == 0) & (((t + _bytes(6)) & _bytes(0xF0)) == 0) & (digits >= 1) & (n <= 8)
+    v = t << ((_U(8) - np.minimum(digits, 8).astype(_U)) << _U(3))   # first digit in the top byte
+    v = (v * _U(10) + (v >> _U(8))) & _U(0x00FF00FF00FF00FF)
+    v = (v * _U(100) + (v >> _U(16))) & _U(0x0000FFFF0000FFFF)
+    v = (v * _U(10000) + (v >> _U(32))) & _U(0xFFFFFFFF)
+    values = v.astype(np.float64) / _POW10.take(np.bitwise_count(after) >> 3)
+    for i in np.flatnonzero(n > 8).tolist():
+        text = c[s[i]:s[i] + n[i]].decode()
+        ok[i] = NUMBER.fullmatch(text) is not None
+        values[i] = float(text) if ok[i] else 0.0
+    np.negative(values, out=values, where=neg)
+    return values, ok
+
+
+def _blank_comments(text: str, b: bytes) -> bytes:
     """Comments turned into spaces, as the lexer drops them; a line whose comments could be
     a message (a comma in one) or are malformed keeps them, so it is not plain."""
-    at = np.flatnonzero((b == 40) | (b == 59))
-    if not at.size:
-        return b
-    nl = np.flatnonzero(b == 10)
-    out = b.copy()
+    a = np.frombuffer(b, np.uint8)
+    at = np.flatnonzero((a == 40) | (a == 59))
+    nl = np.flatnonzero(a == 10)
+    out = bytearray(b)
     for j in np.unique(np.searchsorted(nl, at)).tolist():
         s0 = int(nl[j - 1]) + 1 if j else 0
         raw = text[s0:int(nl[j])]
@@ -187,31 +208,24 @@ def _blank_comments(text: str, b: np.ndarray) -> np.ndarray:
         line = bytearray(b" " * len(raw))
         for piece, col in code:
             line[col - 1:col - 1 + len(piece)] = piece.encode("ascii", "replace")
-        out[s0:s0 + len(raw)] = np.frombuffer(bytes(line), np.uint8)
-    return out
+        out[s0:s0 + len(raw)] = line
+    return bytes(out)
 
 
 def _execute(it, win: _Window, a: int, b: int):
     """Rows of lines a..b (absolute indices, inside window ``win``), or None to hand them back."""
     s, off = it.state, it.off
     cols = {ch: col[a - win.start:b - win.start] for ch, col in win.cols.items()}
-    g = cols["G"]
-    k = b - a
-    # modal motion, forward-filled from the state
-    mot = np.where(np.isnan(g), np.nan, g * 10)
-    mot = _ffill(mot, float(s.motion))
+    mot = _ffill(cols["G"] * 10, float(s.motion))    # modal motion, forward-filled from the state
     f = _ffill(cols["F"], s.feed)
-    words = [cols[c] for c in "XYZABC"]
-    given = [~np.isnan(v) for v in words]
+    given = [~np.isnan(cols[c]) for c in "XYZABC"]
     has_axis = given[0] | given[1] | given[2] | given[3] | given[4] | given[5]
-    (i0, i1, n), (lu, lv), ln = PLANES[s.plane]
-    cu, cv, cn = (cols[c.upper()] for c in (lu, lv, ln))
-    has_ij = ~np.isnan(cu) | ~np.isnan(cv)
-    rr = cols["R"]
-    has_r = ~np.isnan(rr)
+    _, (lu, lv), ln = PLANES[s.plane]
+    has_ij = ~np.isnan(cols[lu.upper()]) | ~np.isnan(cols[lv.upper()])
+    has_r = ~np.isnan(cols["R"])
     is_arc = (mot == 20) | (mot == 30)
     moving = has_axis | (is_arc & (has_ij | has_r))
-    if np.any(~np.isnan(cn)) or np.any((has_ij | has_r) & ~is_arc) or np.any(has_ij & has_r):
+    if np.any(~np.isnan(cols[ln.upper()])) or np.any((has_ij | has_r) & ~is_arc) or np.any(has_ij & has_r):
         return None                                   # unused/out-of-plane words: refuse path
     if np.any(moving & (mot == 800)) or np.any(is_arc & moving & ~has_ij & ~has_r):
         return None
@@ -224,102 +238,103 @@ def _execute(it, win: _Window, a: int, b: int):
         return None
     u = s.units
     cur = off.to_program(it.pos, s.coord)
-    prog = np.empty((k + 1, 6))
-    for c in range(6):
-        if not given[c].any():
-            prog[:, c] = cur[c]
-            continue
-        w = words[c] * (u if c < 3 else DEG)
-        prog[0, c] = cur[c]
-        if s.absolute:
-            prog[1:, c] = _ffill(w, cur[c])
-        else:
-            prog[1:, c] = cur[c] + np.cumsum(np.nan_to_num(w))
-    # segments: the lines that move, from the previous line's position
-    rows = np.flatnonzero(moving)
-    p0 = prog[rows]          # position before line rows[i] (prog index = line index)
-    p1 = prog[rows + 1]
-    kind = np.where(mot[rows] == 0, RAPID, np.where(is_arc[rows], ARC, LINEAR))
-    same = np.all(p0 == p1, axis=1) & (kind != ARC)
-    rows, p0, p1, kind = rows[~same], p0[~same], p1[~same], kind[~same]
-    rot0, rot1 = p0[:, 3:] + _rotary_offset(off, s.coord), p1[:, 3:] + _rotary_offset(off, s.coord)
-    p0, p1 = p0[:, :3], p1[:, :3]
+    track = [_track(cols[ch], given[c], cur[c], u if c < 3 else DEG, s.absolute)
+             for c, ch in enumerate("XYZABC")]
+    # segments: the lines that move (an arc always does), from the previous line's position;
+    # program positions before and after each, one row per axis
+    changed = is_arc.copy()
+    for t in track:
+        if t is not None:
+            changed |= t[1:] != t[:-1]
+    rows = np.flatnonzero(moving & changed)
     m = rows.size
-    start = _to_machine(off, s.coord, p0)
-    end = _to_machine(off, s.coord, p1)
-    center = np.full((m, 3), np.nan)
-    axis = np.full((m, 3), np.nan)
-    angle = np.full(m, np.nan)
-    duration = np.full(m, np.nan)
+    p0, p1 = np.empty((6, m)), np.empty((6, m))
+    for c, t in enumerate(track):
+        if t is None:
+            p0[c] = p1[c] = cur[c]
+        else:
+            t.take(rows, out=p0[c])
+            t.take(rows + 1, out=p1[c])
+    kind = np.where(mot[rows] == 0, RAPID, np.where(is_arc[rows], ARC, LINEAR))
+    rot = _rotary_offset(off, s.coord)[:, None]
+    rot0, rot1 = p0[3:] + rot, p1[3:] + rot
+    start, end = _to_machine(off, s.coord, p0), _to_machine(off, s.coord, p1)
+    center, axis, angle = np.full((3, m), np.nan), np.full((3, m), np.nan), np.full(m, np.nan)
+    length = np.sqrt(((end - start) ** 2).sum(axis=0))
     arcs = np.flatnonzero(kind == ARC)
     if arcs.size:
-        r_ = rows[arcs]
-        q0, q1 = p0[arcs], p1[arcs]
-        ccw = mot[r_] == 30
-        tol = 2 * (0.01 if u == MM else 0.001) * math.sqrt(2.0)
-        c0 = q0[:, i0] + np.nan_to_num(cu[r_]) * u
-        c1 = q0[:, i1] + np.nan_to_num(cv[r_]) * u
-        by_r = has_r[r_]
-        if by_r.any():
-            cr = _centres_from_radius(q0[by_r][:, (i0, i1)] / u, q1[by_r][:, (i0, i1)] / u,
-                                      (rr[r_][by_r] * u) / u, ccw[by_r], tol)
-            if cr is None:
-                return None
-            c0[by_r], c1[by_r] = cr[:, 0] * u, cr[:, 1] * u
-        r0 = np.hypot(q0[:, i0] - c0, q0[:, i1] - c1)
-        r1 = np.hypot(q1[:, i0] - c0, q1[:, i1] - c1)
-        unit = 1.0 / u
-        d = np.where(by_r, 0.0, np.abs(r1 - r0) * unit)      # R arcs are on their circle
-        if np.any(r0 == 0) or np.any((d > 100 * tol) | ((d > tol) & (d > 0.001 * r0 * unit))):
+        geometry = _arc_geometry(s, off, cols, mot, rows[arcs], p0[:3, arcs], p1[:3, arcs])
+        if geometry is None:
             return None
-        t0 = np.arctan2(q0[:, i1] - c1, q0[:, i0] - c0)
-        t1 = np.arctan2(q1[:, i1] - c1, q1[:, i0] - c0)
-        two_pi = 2 * math.pi
-        ang = np.where(ccw, np.where(t1 <= t0, t1 + two_pi, t1) - t0,
-                       t0 - np.where(t1 >= t0, t1 - two_pi, t1))
-        cen = q0.copy()
-        cen[:, i0], cen[:, i1] = c0, c1
-        center[arcs] = _to_machine(off, s.coord, cen)
-        ax = np.zeros((arcs.size, 3))
-        ax[:, n] = np.where(ccw, 1.0, -1.0)
-        r = off.rotation[s.coord]
-        if r:
-            cth, sth = math.cos(math.radians(r)), math.sin(math.radians(r))
-            x0, y0 = ax[:, 0].copy(), ax[:, 1].copy()
-            ax[:, 0], ax[:, 1] = cth * x0 - sth * y0, sth * x0 + cth * y0
-        axis[arcs] = ax
-        angle[arcs] = ang
+        center[:, arcs], axis[:, arcs], angle[arcs], length[arcs] = geometry
     # feeds: tool-tip length per minute, or degrees per minute for pure rotary moves
-    length = np.sqrt(np.einsum("ij,ij->i", end - start, end - start))
-    rot_len = np.linalg.norm(rot1 - rot0, axis=1)
-    if arcs.size:
-        length[arcs] = np.hypot(0.5 * (r0 + r1) * ang, q1[:, n] - q0[:, n])
+    rapid = kind == RAPID
     if inverse_time:
-        dur = 60.0 / np.where(kind == RAPID, 1.0, f[rows])
-        duration = np.where(kind == RAPID, np.nan, dur)
-        fd = np.where(length > 0, length, rot_len) / dur
+        dur = 60.0 / np.where(rapid, 1.0, f[rows])
+        duration = np.where(rapid, np.nan, dur)
+        fd = np.where(length > 0, length, np.linalg.norm(rot1 - rot0, axis=0)) / dur
     else:
+        duration = np.full(m, np.nan)
         fd = f[rows] * np.where(length > 0, u, DEG) / 60.0
-    feed = np.where(kind == RAPID, np.nan, fd)
     # commit the state the run leaves behind
-    it.pos = list(it.pos)
-    if m:
-        it.pos = [float(x) for x in end[-1]] + [float(x) for x in rot1[-1]]
+    it.pos = [float(x) for x in end[:, -1]] + [float(x) for x in rot1[:, -1]] if m else list(it.pos)
     if any(g.any() for g in given[3:]):
         it.uses_rotary = True
     ns = s.copy()
     ns.motion = int(mot[-1])
     ns.feed = float(f[-1])
     it.state = ns
-    return {"kind": kind.astype(np.int8), "start": start, "end": end, "center": center,
-            "axis": axis, "angle": angle, "rotary_start": rot0, "rotary_end": rot1,
-            "feed": feed, "duration": duration, "tolerance": np.full(m, s.tolerance),
-            "line": (a + rows + 1 + it.base).astype(np.int32)}
+    return {"kind": kind.astype(np.int8), "start": start.T, "end": end.T, "center": center.T,
+            "axis": axis.T, "angle": angle, "rotary_start": rot0.T, "rotary_end": rot1.T,
+            "feed": np.where(rapid, np.nan, fd), "duration": duration,
+            "tolerance": np.full(m, s.tolerance), "line": (a + rows + 1 + it.base).astype(np.int32)}
+
+
+def _arc_geometry(s, off, cols, mot, lines, q0, q1):
+    """Centre and axis (machine frame, one row per coordinate), turn angle and length of the
+    arcs of ``lines`` (run indices) from program positions ``q0`` to ``q1`` (3, k), or None
+    if any would fail the block interpreter's checks."""
+    (i0, i1, n), (lu, lv), _ = PLANES[s.plane]
+    u = s.units
+    rr = cols["R"][lines]
+    ccw = mot[lines] == 30
+    tol = 2 * (0.01 if u == MM else 0.001) * math.sqrt(2.0)
+    c0 = q0[i0] + np.nan_to_num(cols[lu.upper()][lines]) * u
+    c1 = q0[i1] + np.nan_to_num(cols[lv.upper()][lines]) * u
+    by_r = ~np.isnan(rr)
+    if by_r.any():
+        cr = _centres_from_radius(q0[[i0, i1]][:, by_r] / u, q1[[i0, i1]][:, by_r] / u,
+                                  (rr[by_r] * u) / u, ccw[by_r], tol)
+        if cr is None:
+            return None
+        c0[by_r], c1[by_r] = cr[0] * u, cr[1] * u
+    r0 = np.hypot(q0[i0] - c0, q0[i1] - c1)
+    r1 = np.hypot(q1[i0] - c0, q1[i1] - c1)
+    unit = 1.0 / u
+    d = np.where(by_r, 0.0, np.abs(r1 - r0) * unit)      # R arcs are on their circle
+    if np.any(r0 == 0) or np.any((d > 100 * tol) | ((d > tol) & (d > 0.001 * r0 * unit))):
+        return None
+    t0 = np.arctan2(q0[i1] - c1, q0[i0] - c0)
+    t1 = np.arctan2(q1[i1] - c1, q1[i0] - c0)
+    two_pi = 2 * math.pi
+    angle = np.where(ccw, np.where(t1 <= t0, t1 + two_pi, t1) - t0,
+                     t0 - np.where(t1 >= t0, t1 - two_pi, t1))
+    cen = q0.copy()
+    cen[i0], cen[i1] = c0, c1
+    axis = np.zeros_like(q0)
+    axis[n] = np.where(ccw, 1.0, -1.0)
+    r = off.rotation[s.coord]
+    if r:
+        cth, sth = math.cos(math.radians(r)), math.sin(math.radians(r))
+        axis[0], axis[1] = cth * axis[0] - sth * axis[1], sth * axis[0] + cth * axis[1]
+    length = np.hypot(0.5 * (r0 + r1) * angle, q1[n] - q0[n])
+    return _to_machine(off, s.coord, cen), axis, angle, length
 
 
 def _centres_from_radius(p0, p1, r, ccw, tol):
-    """Vectorised :func:`arcs.center_from_radius` (program units), or None if any would fail."""
-    du, dv = p1[:, 0] - p0[:, 0], p1[:, 1] - p0[:, 1]
+    """Vectorised :func:`arcs.center_from_radius` (program units, one row per plane axis),
+    or None if any would fail."""
+    du, dv = p1[0] - p0[0], p1[1] - p0[1]
     d = np.hypot(du, dv)
     half = d / 2.0
     ar = np.abs(r)
@@ -328,13 +343,28 @@ def _centres_from_radius(p0, p1, r, ccw, tol):
     h = np.sqrt(np.where(half > ar, 0.0, r * r - half * half))
     side = np.where(ccw == (r > 0), 1.0, -1.0)
     nu, nv = -dv / d, du / d
-    return np.column_stack((p0[:, 0] + du / 2 + side * h * nu, p0[:, 1] + dv / 2 + side * h * nv))
+    return p0[0] + du / 2 + side * h * nu, p0[1] + dv / 2 + side * h * nv
 
 
-def _ffill(v: np.ndarray, initial: float) -> np.ndarray:
-    """Forward-fill nan entries, starting from ``initial``."""
+def _track(w: np.ndarray, given: np.ndarray, cur: float, scale: float,
+           absolute: bool) -> np.ndarray | None:
+    """One axis's program position before the run and after each line (from the words ``w``
+    where ``given``), or None if no line of the run gives the axis."""
+    if not given.any():
+        return None
+    w = w * scale
+    t = np.empty(w.size + 1)
+    t[0] = cur
+    t[1:] = _ffill(w, cur, given) if absolute else cur + np.cumsum(np.where(given, w, 0.0))
+    return t
+
+
+def _ffill(v: np.ndarray, initial: float, ok: np.ndarray | None = None) -> np.ndarray:
+    """Forward-fill nan entries (those not ``ok``), starting from ``initial``."""
     n = v.size
-    ok = ~np.isnan(v)
+    ok = ~np.isnan(v) if ok is None else ok
+    if ok.all():
+        return v
     idx = np.where(ok, np.arange(1, n + 1), 0)
     np.maximum.accumulate(idx, out=idx)
     return np.concatenate(([initial], v))[idx]
@@ -345,12 +375,12 @@ def _rotary_offset(off, cs: int) -> np.ndarray:
 
 
 def _to_machine(off, cs: int, p: np.ndarray) -> np.ndarray:
-    """Vectorised :meth:`Offsets.to_machine` for X Y Z rows."""
+    """Vectorised :meth:`Offsets.to_machine` for program X Y Z given one row per coordinate."""
     o, g, t = off.g5x[cs], off.g92, off.tlo
-    x = p[:, 0] + g[0]
-    y = p[:, 1] + g[1]
+    x = p[0] + g[0]
+    y = p[1] + g[1]
     r = off.rotation[cs]
     if r:
         c, s = math.cos(math.radians(r)), math.sin(math.radians(r))
         x, y = c * x - s * y, s * x + c * y
-    return np.column_stack((x + o[0] + t[0], y + o[1] + t[1], p[:, 2] + g[2] + o[2] + t[2]))
+    return np.array((x + o[0] + t[0], y + o[1] + t[1], p[2] + g[2] + o[2] + t[2]))

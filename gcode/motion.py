@@ -67,8 +67,19 @@ class Motion:
                 if abs(new - self.uvw[k]) > 1e-12:
                     raise LineError(f"{letter.upper()} axis motion is not supported "
                                     "(the toolpath carries X Y Z A B C)", words[letter][1])
-        mach = prog if g53 else off.to_machine(prog, s.coord)
+        mach = prog if g53 else self._stay(off.to_machine(prog, s.coord), cur, prog, off.rotation[s.coord])
         return cur, prog, mach
+
+    def _stay(self, mach, cur, prog, rotation):
+        """``mach`` with the axes the block leaves where they are kept exactly at the current
+        machine position: the round trip through the program frame may move them by an ulp
+        (a pure C move in a rotated system would get a 1e-20 m tool-tip length and feed)."""
+        groups = ((0, 1), (2,), (3,), (4,), (5,)) if rotation else tuple((k,) for k in range(6))
+        for group in groups:
+            if all(prog[k] == cur[k] for k in group):
+                for k in group:
+                    mach[k] = self.pos[k]
+        return mach
 
     def _feed(self, s, words, length: float, rot_len: float, col: int):
         """(feed m/s or rad/s, duration s or nan) of a feed move of the given length."""

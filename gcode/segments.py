@@ -13,6 +13,8 @@ NAN = float("nan")
 NAN3 = (NAN, NAN, NAN)
 FIELDS = ("kind", "start", "end", "center", "axis", "angle", "rotary_start", "rotary_end",
           "feed", "duration", "tolerance", "line")
+VECTORS = frozenset(("start", "end", "center", "axis", "rotary_start", "rotary_end"))
+_DTYPES = {"kind": np.int8, "line": np.int32}
 _SLICES = ((0, 1), (1, 4), (4, 7), (7, 10), (10, 13), (13, 14), (14, 17), (17, 20),
            (20, 21), (21, 22), (22, 23), (23, 24))
 
@@ -48,15 +50,13 @@ class SegmentBuffer:
             self.rows = []
 
     def toolpath(self) -> Toolpath:
+        """All rows as one Toolpath, each field concatenated straight into its C-ordered array."""
         self._flush()
-        if len(self.chunks) == 1:
-            c = self.chunks[0]
-        elif self.chunks:
-            c = {k: np.concatenate([ch[k] for ch in self.chunks]) for k in FIELDS}
-        else:
-            c = {k: np.zeros((0, 3) if k in ("start", "end", "center", "axis", "rotary_start",
-                                             "rotary_end") else 0) for k in FIELDS}
-        self.chunks = [c]
-        return Toolpath(**{k: (c[k].astype(np.int8) if k == "kind" else
-                               c[k].astype(np.int32) if k == "line" else
-                               np.ascontiguousarray(c[k], dtype=float)) for k in FIELDS})
+        cols = {}
+        for k in FIELDS:
+            out = np.empty((self.count, 3) if k in VECTORS else self.count, _DTYPES.get(k, float))
+            if self.chunks:
+                np.concatenate([ch[k] for ch in self.chunks], out=out, casting="unsafe")
+            cols[k] = out
+        self.chunks = [cols]
+        return Toolpath(**cols)
