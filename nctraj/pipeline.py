@@ -9,6 +9,7 @@ import numpy as np
 
 import gcode
 from ik.jointpath import JointPath
+from nctraj.background import Background
 from planner.blend import blend_corners
 from planner.densify import path_deviation, refine_steps, rows_to_refine
 from planner.path_check import SegmentGeometry
@@ -103,13 +104,15 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     # blends may eat a line whole (half for each of its corners): merge what is left
     toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance, options.chord_tol), MIN_MOVE)
     via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step, progress)
-    progress("checking limits, feed and path")
+    # the TOPP bound computes in a second process while the checks run here
+    topp = Background(topp_bound, jp, machine.limits) if options.topp_bound else None
+    progress("checking limits, feed and path" + (" (and the time-optimal bound)" if topp else ""))
     report = verify_program(planned.trajectory, machine, program.toolpath, stock)
     bound = None
-    if options.topp_bound:
+    if topp is not None:
         progress("time-optimal bound")
         try:
-            bound = topp_bound(jp, machine.limits)
+            bound = topp.result()
         except ValueError:
             bound = None  # toppra failed somewhere on the path: the report quotes no bound
     report = replace(report, topp_bound=bound)

@@ -18,8 +18,11 @@ from ik.jointpath import JointLimits, JointPath
 
 #: Stand-in bound (m/s) for rapids, whose speed only the joints limit.
 UNBOUNDED = 1e6
-#: Grid points per via-point interval (toppra enforces constraints only at grid points).
+#: Grid points per via-point interval (toppra enforces constraints only at grid points),
+#: on intervals longer than DENSE (m); dense CAM output's shorter ones are their own grid.
+#: (Halving the grid moves the samples' bound by at most 0.04 %; toppra takes ~20 µs per point.)
 GRID_PER_INTERVAL = 2
+DENSE = 1e-3
 #: Halvings of the first and last interval of each stretch (see _grid).
 STOP_REFINEMENT = 12
 
@@ -48,16 +51,18 @@ def _path_parameter(jp: JointPath, first: int, last: int) -> np.ndarray:
 
 
 def _grid(s: np.ndarray, feed: np.ndarray) -> np.ndarray:
-    """GRID_PER_INTERVAL points per via interval, refined geometrically around
-    both stops and every change of feed.
+    """GRID_PER_INTERVAL points per via interval longer than DENSE (one on the others),
+    refined geometrically around both stops and every change of feed.
 
     Where the speed must change quickly (ṡ ~ √s off a stop, or a step in the
     feed bound) a uniform grid resolves it badly; the halving points make the
     parametrisation converge there.
     """
-    uniform = np.concatenate([np.linspace(a, b, GRID_PER_INTERVAL + 1) for a, b in zip(s[:-1], s[1:])])
-    h = 2.0 ** -np.arange(1, STOP_REFINEMENT + 1)
     step = np.diff(s)
+    frac = np.arange(1, GRID_PER_INTERVAL) / GRID_PER_INTERVAL
+    inside = (s[:-1, None] + step[:, None] * frac[None, :])[step > DENSE].ravel()
+    uniform = np.concatenate([s, inside])
+    h = 2.0 ** -np.arange(1, STOP_REFINEMENT + 1)
     change = np.flatnonzero(feed[1:-1] != feed[2:]) + 1  # feed of the move after point k differs
     extra = [s[0] + step[0] * h, s[-1] - step[-1] * h]
     for k in change:
@@ -72,7 +77,7 @@ def topp_pieces(jp: JointPath, limits: JointLimits) -> list[ToppPiece]:
     import toppra.constraint as constraint
 
     logging.getLogger("toppra").setLevel(logging.ERROR)  # its numerical warnings become our ValueError
-    vlim = np.column_stack([-limits.velocity, limits.velocity])
+    vlim = np.vstack([np.column_stack([-limits.velocity, limits.velocity]), [[-UNBOUNDED, UNBOUNDED]]])
     alim = np.vstack([np.column_stack([-limits.acceleration, limits.acceleration]), [[-UNBOUNDED, UNBOUNDED]]])
     pieces = []
     for first, last in stop_to_stop(jp):
@@ -86,12 +91,7 @@ def topp_pieces(jp: JointPath, limits: JointLimits) -> list[ToppPiece]:
         waypoints = np.column_stack([jp.q[idx], s])
         bc = "not-a-knot" if s.size > 3 else "natural"
         path = toppra.SplineInterpolator(s, waypoints, bc_type=bc)
-
-        def path_vlim(x, s=s, feed=feed):
-            k = np.clip(np.searchsorted(s, x, side="left"), 1, s.size - 1)
-            return np.vstack([vlim, [[-feed[k], feed[k]]]])
-
-        cons = [constraint.JointVelocityConstraintVarying(path_vlim),
+        cons = [constraint.JointVelocityConstraint(vlim), _feed_constraint(s, feed),
                 constraint.JointAccelerationConstraint(alim)]
         grid = _grid(s, feed)
         inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
@@ -100,6 +100,27 @@ def topp_pieces(jp: JointPath, limits: JointLimits) -> list[ToppPiece]:
             raise ValueError(f"toppra found no feasible parametrisation between via points {first} and {last}")
         pieces.append(ToppPiece(first, last, traj, float(traj.duration)))
     return pieces
+
+
+def _feed_constraint(s: np.ndarray, feed: np.ndarray):
+    """The programmed feed as a bound on the path speed: on the path's last coordinate (s itself),
+    ṡ² ≤ (F / |ds/ds|)² at every grid point, with F the feed of the move the point is on.
+    (toppra's varying velocity constraint asks a Python callback per grid point.)"""
+    from toppra.constraint.linear_constraint import LinearConstraint
+
+    class FeedConstraint(LinearConstraint):
+        def __init__(self):
+            super().__init__()
+            self.dof = -1  # any path: only its last coordinate is read
+            self._format_string = "    Programmed feed\n"
+
+        def compute_constraint_params(self, path, gridpoints):
+            k = np.clip(np.searchsorted(s, gridpoints, side="left"), 1, s.size - 1)
+            rate = np.abs(path(gridpoints, 1)[:, -1])
+            upper = np.divide(feed[k] ** 2, rate ** 2, out=np.full(rate.shape, UNBOUNDED ** 2), where=rate > 0)
+            return None, None, None, None, None, None, np.column_stack([np.zeros_like(upper), upper])
+
+    return FeedConstraint()
 
 
 def topp_bound(jp: JointPath, limits: JointLimits) -> float:

@@ -1,0 +1,34 @@
+"""nctraj.background: a function computed in a forked process gives what it gives here, errors included."""
+import multiprocessing
+import os
+
+import pytest
+
+from nctraj.background import Background
+
+
+def _square_and_pid(x):
+    return x * x, os.getpid()
+
+
+def _fail(message):
+    raise ValueError(message)
+
+
+def test_result_comes_from_another_process_where_fork_exists():
+    value, pid = Background(_square_and_pid, 7).result()
+    assert value == 49
+    if "fork" in multiprocessing.get_all_start_methods():
+        assert pid != os.getpid()
+
+
+def test_errors_are_raised_when_the_result_is_asked_for():
+    job = Background(_fail, "no parametrisation")
+    with pytest.raises(ValueError, match="no parametrisation"):
+        job.result()
+
+
+def test_without_fork_it_runs_here(monkeypatch):
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    value, pid = Background(_square_and_pid, 3).result()
+    assert (value, pid) == (9, os.getpid())
