@@ -32,23 +32,27 @@ _LETTERS = "GXYZABCIJKRFN"
 
 class FastPath:
     """Vectorised execution of the plain runs of a program, classified a window at a time
-    (bounded temporaries, cache-friendly)."""
+    (bounded temporaries, cache-friendly).  ``text`` is the program with ``\\n`` line
+    breaks, the text of the interpreter's lines."""
 
-    def __init__(self, lines: list[str], interp):
-        self.lines = lines
+    def __init__(self, text: str, interp):
         self.letters = _LETTERS + ("E" if interp.d.flag_words else "")
         self.classes = _classes(self.letters)
-        self.windows: dict[int, _Window] = {}
+        self.text = text.encode("ascii", "replace")      # (one byte per character)
+        if not self.text.endswith(b"\n"):
+            self.text += b"\n"
+        self.ends = np.flatnonzero(np.frombuffer(self.text, np.uint8) == 10)   # of every line
+        self.window: _Window | None = None
         self.blocked_until = -1
 
     def _window(self, pc: int) -> "_Window":
-        k = pc // WINDOW
-        w = self.windows.get(k)
-        if w is None:
-            self.windows.clear()                      # the program counter only moves forward
-            a = k * WINDOW
-            chunk = self.lines[a:a + WINDOW]
-            w = self.windows[k] = _Window(a, "\n".join(chunk) + "\n", len(chunk), self.letters, self.classes)
+        w = self.window
+        if w is None or not w.start <= pc < w.start + w.plain.size:   # (pc only moves forward)
+            a = pc // WINDOW * WINDOW
+            b = min(a + WINDOW, self.ends.size)
+            lo = int(self.ends[a - 1]) + 1 if a else 0
+            w = self.window = _Window(a, self.text[lo:int(self.ends[b - 1]) + 1], b - a,
+                                      self.letters, self.classes)
         return w
 
     def try_run(self, it, pc: int) -> int:
@@ -83,11 +87,10 @@ class _Window:
     check is an operation on the marks or on the numbers.
     """
 
-    def __init__(self, start: int, text: str, n: int, letters: str, classes: bytes):
+    def __init__(self, start: int, b: bytes, n: int, letters: str, classes: bytes):
         self.start = start
-        b = text.encode("ascii", "replace")
         if b"(" in b or b";" in b:
-            b = _blank_comments(text, b)
+            b = _blank_comments(b)
         c = b.translate(None, b" \t\r") + bytes(8)        # (padding: _numbers reads 8 bytes)
         k = np.frombuffer(c.translate(classes), np.uint8)[:-8]
         marks = np.flatnonzero(k)
@@ -144,17 +147,15 @@ def _classes(letters: str) -> bytes:
 
 _U = np.uint64
 _LOW_BYTES = np.array([(1 << (8 * k)) - 1 for k in range(9)], dtype=_U)   # the low k bytes set
+_ZEROS = _LOW_BYTES & _U(0x3030303030303030)                              # k "0" characters
+_ALIGN = np.array([8 * (8 - k) for k in range(9)], dtype=_U)              # k digits to the top
 _POW10 = 10.0 ** np.arange(9)
-
-
-def _bytes(value: int) -> np.uint64:
-    """``value`` in every byte of a 64-bit word."""
-    return _U(value * 0x0101010101010101)
 
 
 def _numbers(c: bytes, s: np.ndarray, n: np.ndarray):
     """The values of the numbers ``c[s:s+n]`` (as the lexer reads them: a sign, digits and at
-    most one dot) and which of them are well formed; ``c`` is padded by 8 bytes.
+    most one dot) and which of them are well formed; ``c`` is padded by 8 bytes, and the
+    numbers hold only the characters ``0-9 . + -``.
 
     Numbers of up to 8 characters after the sign are read 8 bytes at a time (SWAR): the
     dot taken out, the digits checked and summed in 3 multiply-add steps to an integer
@@ -167,20 +168,31 @@ def _numbers(c: bytes, s: np.ndarray, n: np.ndarray):
     s = s + sign
     n = n - sign
     keep = _LOW_BYTES.take(n, mode="clip")
-    u = np.ndarray((len(c) - 7,), dtype="<u8", buffer=c, strides=(1,))[s] & keep
-    z = (u ^ _bytes(0x2E)) | ~keep                    # zero bytes where the dots are
-    h = (z - _bytes(1)) & ~z & _bytes(0x80)
-    low = h & (_U(0) - h)                             # the first dot's top bit
+    u = np.ndarray((len(c) - 7,), dtype="<u8", buffer=c, strides=(1,))[s]
+    u &= keep
+    z = u ^ _U(0x2E2E2E2E2E2E2E2E)                   # zero bytes where the dots are
+    z |= ~keep
+    h = z - _U(0x0101010101010101)
+    h &= ~z
+    h &= _U(0x8080808080808080)
+    low = h & -h                                      # the first dot's top bit
     before = (low >> _U(7)) - _U(1)                   # the bytes before it (all when none)
-    after = keep & ~((before << _U(8)) | _U(0xFF))    # the bytes after it
+    after = ~((before << _U(8)) | _U(0xFF))           # the bytes after it
+    after &= keep
     digits = n - (low != 0)
-    t = ((u & before) | ((u & after) >> _U(8))) ^ (_LOW_BYTES.take(digits, mode="clip") & _bytes(0x30))
-    ok = ((t & _bytes(0xF0)) == 0) & (((t + _bytes(6)) & _bytes(0xF0)) == 0) & (digits >= 1) & (n <= 8)
-    v = t << ((_U(8) - np.minimum(digits, 8).astype(_U)) << _U(3))   # first digit in the top byte
-    v = (v * _U(10) + (v >> _U(8))) & _U(0x00FF00FF00FF00FF)
-    v = (v * _U(100) + (v >> _U(16))) & _U(0x0000FFFF0000FFFF)
-    v = (v * _U(10000) + (v >> _U(32))) & _U(0xFFFFFFFF)
-    values = v.astype(np.float64) / _POW10.take(np.bitwise_count(after) >> 3)
+    t = u & before
+    u &= after
+    u >>= _U(8)
+    t |= u                                            # the digits, dot taken out
+    t ^= _ZEROS.take(digits, mode="clip")             # digit values; . + - keep the 0x10 bit
+    ok = ((t & _U(0x1010101010101010)) == 0) & (digits >= 1) & (n <= 8)
+    v = t << _ALIGN.take(digits, mode="clip")         # the first digit in the top byte
+    for scale, shift, mask in ((10, 8, 0x00FF00FF00FF00FF), (100, 16, 0x0000FFFF0000FFFF),
+                               (10000, 32, 0xFFFFFFFF)):
+        v = v * _U(scale) + (v >> _U(shift))          # neighbouring groups of digits joined
+        v &= _U(mask)
+    values = v.astype(np.float64)
+    values /= _POW10.take(np.bitwise_count(after) >> 3)
     for i in np.flatnonzero(n > 8).tolist():
         text = c[s[i]:s[i] + n[i]].decode()
         ok[i] = NUMBER.fullmatch(text) is not None
@@ -189,7 +201,7 @@ def _numbers(c: bytes, s: np.ndarray, n: np.ndarray):
     return values, ok
 
 
-def _blank_comments(text: str, b: bytes) -> bytes:
+def _blank_comments(b: bytes) -> bytes:
     """Comments turned into spaces, as the lexer drops them; a line whose comments could be
     a message (a comma in one) or are malformed keeps them, so it is not plain."""
     a = np.frombuffer(b, np.uint8)
@@ -198,7 +210,7 @@ def _blank_comments(text: str, b: bytes) -> bytes:
     out = bytearray(b)
     for j in np.unique(np.searchsorted(nl, at)).tolist():
         s0 = int(nl[j - 1]) + 1 if j else 0
-        raw = text[s0:int(nl[j])]
+        raw = b[s0:int(nl[j])].decode("ascii")
         try:
             code, comments = split_comments(raw)
         except LineError:
@@ -207,7 +219,7 @@ def _blank_comments(text: str, b: bytes) -> bytes:
             continue
         line = bytearray(b" " * len(raw))
         for piece, col in code:
-            line[col - 1:col - 1 + len(piece)] = piece.encode("ascii", "replace")
+            line[col - 1:col - 1 + len(piece)] = piece.encode("ascii")
         out[s0:s0 + len(raw)] = line
     return bytes(out)
 

@@ -63,21 +63,27 @@ def parse(text: str, filename: str = "<string>", options: ParseOptions | None = 
     _check(opt, filename)
     if not isinstance(text, str):
         raise GCodeError("program text must be a string", 0, 1, filename)
+    text = _normalized(text)
     lines = split_lines(text)
     interp = Interpreter(lines, filename, opt, DIALECTS[opt.dialect])
-    _run(interp, opt, streaming=False)
+    _run(interp, opt, text, streaming=False)
     return Program(toolpath=interp.buf.toolpath(), filename=filename, source_lines=lines,
                    events=interp.events, uses_rotary=interp.uses_rotary)
+
+
+def _normalized(text: str) -> str:
+    """The text with \\n line breaks only and no leading byte-order mark."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    if "\r" in text:
+        text = text.replace("\r\n", "\n").replace("\r", "\n")
+    return text
 
 
 def split_lines(text: str) -> list[str]:
     """Lines as an editor numbers them: breaks are \\n, \\r\\n or \\r only (not form feeds
     or the other breaks str.splitlines knows); a leading byte-order mark is dropped."""
-    if text.startswith("\ufeff"):
-        text = text[1:]
-    if "\r" in text:
-        text = text.replace("\r\n", "\n").replace("\r", "\n")
-    lines = text.split("\n")
+    lines = _normalized(text).split("\n")
     if lines and lines[-1] == "":
         lines.pop()
     return lines
@@ -103,11 +109,12 @@ def _check(opt: ParseOptions, filename: str) -> None:
         raise bad("tool_table and work_offsets must map numbers to tuples of numbers") from None
 
 
-def _run(interp: Interpreter, opt: ParseOptions, streaming: bool) -> None:
+def _run(interp: Interpreter, opt: ParseOptions, text: str, streaming: bool) -> None:
+    """Run the interpreter on its lines, whose text (\\n breaks) is ``text``."""
     fast = None
     if opt.fast:
         from .fastpath import FastPath
-        fast = FastPath(interp.lines, interp)
+        fast = FastPath(text, interp)
     try:
         interp.run(fast, streaming)
     except RecursionError:
@@ -136,11 +143,12 @@ def parse_chunks(path, options: ParseOptions | None = None,
             chunk = list(itertools.islice(fh, chunk_lines))
             if not chunk:
                 break
-            lines = split_lines("".join(chunk))
+            text = _normalized("".join(chunk))
+            lines = split_lines(text)
             interp.lines, interp.blocks = lines, {}
             interp.buf = SegmentBuffer()
             interp.events = []
-            _run(interp, opt, streaming=True)
+            _run(interp, opt, text, streaming=True)
             yield Program(toolpath=interp.buf.toolpath(), filename=name, source_lines=lines,
                           events=interp.events, uses_rotary=interp.uses_rotary,
                           first_line=interp.base + 1)
