@@ -19,51 +19,71 @@ from sim.plant import Plant
 from sim.simulate import SimResult
 
 CONTOUR_WINDOW = 0.25  # s of path either side searched for the nearest point
-NEIGHBOURS = 3  # path segments each side of the nearest vertex checked exactly
+BLOCK = 16  # path segments per bounding sphere of the exact nearest-segment search
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from points p to segments [a, b] (all (k, 3))."""
-    d = b - a
-    dd = np.einsum("ij,ij->i", d, d)
-    u = np.einsum("ij,ij->i", p - a, d) / np.where(dd > 0, dd, 1.0)
-    u = np.clip(np.where(dd > 0, u, 0.0), 0.0, 1.0)
-    return np.linalg.norm(p - a - u[:, None] * d, axis=1)
+def _segment_distance(p: np.ndarray, a: np.ndarray, d: np.ndarray, dd: np.ndarray) -> np.ndarray:
+    """Distance from points p to segments a + [0, 1] d with dd = |d|² (> 0; broadcast, last axis xyz)."""
+    rel = p - a
+    u = np.clip(np.einsum("...k,...k->...", rel, d) / dd, 0.0, 1.0)
+    rel -= u[..., None] * d
+    return np.sqrt(np.einsum("...k,...k->...", rel, rel))
 
 
-def _nearest_in(views: np.ndarray, points: np.ndarray, chunk: int = 8192) -> np.ndarray:
-    """Index of the nearest of each row's candidate vertices: views (k, m, 3), points (k, 3)."""
-    out = np.empty(len(points), dtype=np.int64)
-    for s in range(0, len(points), chunk):
-        diff = views[s:s + chunk] - points[s:s + chunk, None, :]
-        out[s:s + chunk] = np.argmin(np.einsum("ijk,ijk->ij", diff, diff), axis=1)
-    return out
+def _block_spheres(verts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centre and radius of a sphere around each block's BLOCK + 1 vertices, so around its segments."""
+    blocks = np.lib.stride_tricks.sliding_window_view(verts, (BLOCK + 1, 3))[::BLOCK, 0]   # (nb, BLOCK + 1, 3)
+    centre = 0.5 * (blocks.min(axis=1) + blocks.max(axis=1))
+    radius = np.linalg.norm(blocks - centre[:, None], axis=2).max(axis=1)
+    return centre, radius * (1 + 1e-12)                   # rounding never makes a bound too high
 
 
-def contour_error(actual: np.ndarray, path: np.ndarray, window: int) -> np.ndarray:
-    """Distance from each ``actual`` point (k, 3) to the polyline ``path`` (k, 3).
+def contour_error(actual: np.ndarray, path: np.ndarray, window: int, chunk: int = 4096) -> np.ndarray:
+    """Distance from each ``actual`` point i (k, 3) to the path segments starting in [i - window, i + window].
 
-    For point i the nearest path vertex j is searched in [i - window, i + window],
-    first every ``stride`` vertices, then around the best of those; the distance is
-    then to the path segments within NEIGHBOURS of j (exact unless the path turns
-    by more than a right angle within that many samples of the point's offset;
-    a servo-rate path is far denser than that).
+    Exact, by branch and bound: the path's segments are grouped in blocks of BLOCK, each
+    inside a bounding sphere; a point's distance to the segments of the block with the
+    lowest sphere bound is an upper bound, and only blocks whose sphere comes nearer
+    than that are measured too (about one more block per point, unless the path loops
+    back near it).  Nothing is assumed about the path's shape: a coarse-to-fine search
+    for the nearest vertex took the wrong branch where a tight loop came back close.
     """
     k = len(actual)
     if k < 2:
         return np.linalg.norm(actual - path, axis=1)
-    stride = max(1, window // 16)
-    window = stride * (window // stride)
-    padded = np.concatenate([np.full((window + stride, 3), np.inf), path, np.full((window + stride, 3), np.inf)])
-    rows = np.arange(k)
-    views = np.lib.stride_tricks.sliding_window_view(padded, (2 * window + 1, 3))[stride:stride + k, 0]
-    coarse = _nearest_in(views[:, ::stride], actual) * stride - window           # offset from i
-    fine = np.lib.stride_tricks.sliding_window_view(padded, (2 * stride + 1, 3))[:, 0]
-    centre = rows + coarse + window                                            # index into padded, minus stride
-    j = rows + coarse + _nearest_in(fine[centre], actual) - stride
-    j = np.clip(j, 0, k - 1)
-    return np.min([_segment_distance(actual, path[np.clip(j + s, 0, k - 1)], path[np.clip(j + s + 1, 0, k - 1)])
-                   for s in range(-NEIGHBOURS, NEIGHBOURS)], axis=0)
+    n = k - 1                                               # segments
+    nb = -(-n // BLOCK)
+    verts = path[np.minimum(np.arange(nb * BLOCK + 1), n)]  # the last vertex repeated to fill the last block
+    centre, radius = _block_spheres(verts)
+    a = verts[:-1].reshape(nb, BLOCK, 3)
+    d = np.diff(verts, axis=0).reshape(nb, BLOCK, 3)
+    dd = np.maximum(np.einsum("ijk,ijk->ij", d, d), 1e-300)
+    seg = np.arange(nb * BLOCK).reshape(nb, BLOCK)
+    m = (2 * window) // BLOCK + 2                           # blocks a window can touch
+
+    def exact(p, i, blocks):
+        """Distance from points p (indices i) to the in-window segments of one block each."""
+        dist = _segment_distance(p[:, None], a[blocks], d[blocks], dd[blocks])
+        lag = np.abs(seg[blocks] - i[:, None])
+        return np.where((lag <= window) & (seg[blocks] < n), dist, np.inf).min(axis=1)
+
+    out = np.empty(k)
+    for s in range(0, k, chunk):
+        i = np.arange(s, min(k, s + chunk))
+        p = actual[i]
+        b = (i - window)[:, None] // BLOCK + np.arange(m)       # candidate blocks (rows, m)
+        ok = (b >= 0) & (b < nb) & (b <= (i + window)[:, None] // BLOCK)
+        b = np.clip(b, 0, nb - 1)
+        rel = p[:, None] - centre[b]
+        bound = np.where(ok, np.sqrt(np.einsum("ijk,ijk->ij", rel, rel)) - radius[b], np.inf)
+        rows = np.arange(len(i))
+        first = np.argmin(bound, axis=1)
+        best = exact(p, i, b[rows, first])
+        bound[rows, first] = np.inf
+        r, c = np.nonzero(bound < best[:, None])
+        np.minimum.at(best, r, exact(p[r], i[r], b[r, c]))
+        out[i] = best
+    return out
 
 
 def _rate(result: SimResult) -> float:

@@ -3,7 +3,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pinocchio as pin
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from planner.trajectory import Trajectory
 from sim.plant import Plant
@@ -24,6 +24,7 @@ def brute_force(actual, path, window):
 
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2 ** 31), lag=st.integers(0, 20), offset=st.floats(0.0, 1e-3))
+@example(seed=91, lag=0, offset=0.0008445839392042321)  # a tight loop: a coarse vertex search took the wrong branch
 def test_contour_error_matches_brute_force_on_smooth_paths(seed, lag, offset):
     rng = np.random.default_rng(seed)
     s = np.linspace(0, 1, 400)
