@@ -3,35 +3,56 @@
 For CPU-bound stages that hold the GIL (toppra's per-grid-point Python loops),
 a thread would not overlap; a forked process inherits everything already
 imported and computed, so starting it costs milliseconds.  Where fork is not
-available (Windows, macOS defaults) or the process dies, the function simply
+available (Windows, macOS defaults) or the child dies, the function simply
 runs here when its result is asked for.
 """
 from __future__ import annotations
 
 import multiprocessing
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 
 
 class Background:
-    """``fn(*args)`` started now; :meth:`result` waits for it (exceptions are raised there)."""
+    """``fn(*args)`` started now; :meth:`result` waits for it (its exception is raised there),
+    :meth:`cancel` stops it."""
 
     def __init__(self, fn, *args):
         self.fn, self.args = fn, args
-        self.pool = self.future = None
+        self.process = self.inbox = None
         if "fork" in multiprocessing.get_all_start_methods():
             sys.stdout.flush()  # a forked child must not write our buffered output a second time
             sys.stderr.flush()
-            self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
-            self.future = self.pool.submit(fn, *args)
+            ctx = multiprocessing.get_context("fork")
+            self.inbox, outbox = ctx.Pipe(duplex=False)
+            self.process = ctx.Process(target=_run, args=(outbox, fn, args), daemon=True)
+            self.process.start()
+            outbox.close()
 
     def result(self):
-        if self.future is None:
+        if self.process is None:
             return self.fn(*self.args)
         try:
-            return self.future.result()
-        except BrokenProcessPool:
+            ok, value = self.inbox.recv()
+        except EOFError:  # the child died without an answer
             return self.fn(*self.args)
         finally:
-            self.pool.shutdown()
+            self.cancel()
+        if ok:
+            return value
+        raise value
+
+    def cancel(self) -> None:
+        if self.process is not None:
+            self.process.terminate()
+            self.process.join()
+            self.inbox.close()
+            self.process = None
+
+
+def _run(outbox, fn, args):
+    try:
+        outbox.send((True, fn(*args)))
+    except Exception as err:  # noqa: BLE001 - handed to the parent, raised there
+        outbox.send((False, err))
+    finally:
+        outbox.close()

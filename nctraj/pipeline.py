@@ -57,18 +57,25 @@ def machine_torque(machine):
     return machine.inverse_dynamics
 
 
-def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step, progress):
+def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step, progress, start=None):
     """Discretise, solve and plan; split segments whose tool path bows out of
-    tolerance (the segment's G64 P, else the machine's) and plan again."""
+    tolerance (the segment's G64 P, else the machine's) and plan again.
+
+    ``start(joint_path)``, if given, starts a Background job on each round's joint
+    path (the previous round's is cancelled); the last one is returned with the plan."""
     tol = np.where(np.isnan(toolpath.tolerance) | (toolpath.tolerance <= 0),
                    machine.default_tolerance, toolpath.tolerance)
     geometry = SegmentGeometry(toolpath)
-    min_steps = worst = None
+    min_steps = worst = job = None
     for round_ in range(MAX_DENSIFY + 1):
         again = f" (finer, round {round_ + 1})" if round_ else ""
         progress("inverse kinematics" + again)
         via = toolpath.discretize(options.chord_tol, max_step, min_steps)
         jp = machine.solve(via)
+        if start is not None:
+            if job is not None:
+                job.cancel()
+            job = start(jp)
         progress("planning" + again)
         planned = plan(jp, machine.limits, PlanOptions(method=options.method))
         rows = via.segment[1:]
@@ -77,7 +84,7 @@ def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step,
         if not over.size:
             break
         min_steps = refine_steps(np.bincount(rows, minlength=len(toolpath)), over)
-    return via, jp, planned
+    return via, jp, planned, job
 
 
 def _silent(stage: str) -> None:
@@ -103,10 +110,10 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     toolpath = merge_short_moves(program.toolpath, MIN_MOVE)
     # blends may eat a line whole (half for each of its corners): merge what is left
     toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance, options.chord_tol), MIN_MOVE)
-    via, jp, planned = _plan_within_tolerance(toolpath, machine, options, max_step, progress)
-    # the TOPP bound computes in a second process while the checks run here
-    topp = Background(topp_bound, jp, machine.limits) if options.topp_bound else None
-    progress("checking limits, feed and path" + (" (and the time-optimal bound)" if topp else ""))
+    # the TOPP bound computes in a second process while this one plans and checks
+    start = (lambda jp: Background(topp_bound, jp, machine.limits)) if options.topp_bound else None
+    via, jp, planned, topp = _plan_within_tolerance(toolpath, machine, options, max_step, progress, start)
+    progress("checking limits, feed and path")
     report = verify_program(planned.trajectory, machine, program.toolpath, stock)
     bound = None
     if topp is not None:

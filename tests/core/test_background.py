@@ -1,6 +1,7 @@
 """nctraj.background: a function computed in a forked process gives what it gives here, errors included."""
 import multiprocessing
 import os
+import time
 
 import pytest
 
@@ -26,6 +27,14 @@ def test_errors_are_raised_when_the_result_is_asked_for():
     job = Background(_fail, "no parametrisation")
     with pytest.raises(ValueError, match="no parametrisation"):
         job.result()
+
+
+def test_a_cancelled_job_is_stopped_not_waited_for():
+    job = Background(time.sleep, 600)
+    child = job.process
+    job.cancel()
+    if child is not None:
+        assert child.exitcode is not None and child.exitcode < 0  # ended by a signal, not by finishing
 
 
 def test_without_fork_it_runs_here(monkeypatch):
