@@ -101,7 +101,7 @@ class _Window:
         plain = np.ones(n + 1, dtype=bool)
         # a letter without a number, a number after no letter, a stray character
         plain[tok_line[:-1][((length == 0) != is_nl[:-1]) | (kind[:-1] == 255)]] = False
-        plain[0] &= marks[0] == 0
+        plain[0] &= marks[0] == 0              # (a number before the first mark)
         w = np.flatnonzero((kind[:-1] > 1) & (kind[:-1] < 255))
         letter = kind.take(w) - 2
         line = tok_line.take(w)
@@ -113,24 +113,31 @@ class _Window:
             first = np.frombuffer(c, np.uint8).take(marks.take(w[is_n]) + 1)
             after_nl = np.concatenate(([True], is_nl)).take(w[is_n])
             plain[line[is_n][~after_nl | (first < 48) | (first > 57)]] = False
-        # one (letter, line) table of the letters present; a letter twice on a line
-        # shows as a slot counted twice
-        present = np.flatnonzero(np.bincount(letter, minlength=len(letters)))
-        col_of = np.zeros(len(letters), dtype=np.int64)
-        col_of[present] = np.arange(present.size)
-        slot = col_of.take(letter) * n + line
-        plain[line[np.bincount(slot, minlength=present.size * n).take(slot) > 1]] = False
-        table = np.full((present.size, n), np.nan)
-        table.reshape(-1)[slot] = values
-        absent = np.full(n, np.nan)
-        self.cols = {ch: absent for ch in letters}
-        self.cols.update((letters[p], table[j]) for j, p in enumerate(present.tolist()))
+        self.cols, twice = _word_table(letters, letter, line, values, n)
+        plain[twice] = False
         g = self.cols["G"]
         plain[:n][~(np.isnan(g) | (g == 0) | (g == 1) | (g == 2) | (g == 3))] = False
         plain[:n][self.cols["F"] < 0] = False
         self.plain = plain = plain[:n]
         brk = np.append(np.flatnonzero(~plain), n)
         self.run_end = brk[np.searchsorted(brk, np.arange(n))]
+
+
+def _word_table(letters: str, letter: np.ndarray, line: np.ndarray, values: np.ndarray, n: int):
+    """The words as one column of ``n`` lines per letter (nan where a line has none; the
+    letters no line has share one all-nan column), and the lines that have a letter twice
+    (their (letter, line) slot is counted twice)."""
+    present = np.flatnonzero(np.bincount(letter, minlength=len(letters)))
+    col_of = np.zeros(len(letters), dtype=np.int64)
+    col_of[present] = np.arange(present.size)
+    slot = col_of.take(letter) * n + line
+    twice = line[np.bincount(slot, minlength=present.size * n).take(slot) > 1]
+    table = np.full((present.size, n), np.nan)
+    table.reshape(-1)[slot] = values
+    absent = np.full(n, np.nan)
+    cols = {ch: absent for ch in letters}
+    cols.update((letters[p], table[j]) for j, p in enumerate(present.tolist()))
+    return cols, twice
 
 
 def _classes(letters: str) -> bytes:
