@@ -56,10 +56,17 @@ def report_json(report: Report, source_lines=None, extra=None) -> str:
     """The report as JSON: one key per line at the top, and one entry per line in the long
     lists (per-line checks, violations, slowdowns), so that it stays greppable and diffable
     and is written by the C encoder (a 100k-line program's report: 1.4 s -> 0.5 s)."""
-    doc = _finite(report_dict(report, source_lines, extra))
+    doc = report_dict(report, source_lines, extra)
+    try:
+        return _dumps(doc, strict=True)  # the usual case: nothing to clean (numpy scalars, nan) in it
+    except (TypeError, ValueError):
+        return _dumps(_finite(doc), strict=False)
 
-    def dump(x):
-        return json.dumps(x, allow_nan=False, default=lambda _: None)
+
+def _dumps(doc: dict, strict: bool) -> str:
+    """``doc`` with its top-level keys and long lists' entries one per line; ``strict``: raise
+    on what JSON cannot hold instead of writing null."""
+    dump = json.JSONEncoder(allow_nan=False, default=None if strict else lambda _: None).encode
 
     def value(v):
         if isinstance(v, list) and v and all(isinstance(row, dict) for row in v):

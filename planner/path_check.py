@@ -84,12 +84,17 @@ class LineChecks:
         return int(self.line.size)
 
     def to_list(self) -> list[dict]:
+        """One dict per line, non-finite numbers as None (JSON has no nan)."""
         def num(x):
-            return None if not np.isfinite(x) else float(x)
-        return [{"line": int(self.line[i]), "kind": ("rapid", "linear", "arc", "dwell")[int(self.kind[i])],
-                 "feed": num(self.feed[i]), "time": num(self.time[i]), "time_below_feed": num(self.time_below_feed[i]),
-                 "speed_max": num(self.speed_max[i]), "speed_mean": num(self.speed_mean[i]),
-                 "deviation": num(self.deviation[i]), "tolerance": num(self.tolerance[i])} for i in range(len(self))]
+            out = np.asarray(x, float).tolist()
+            for i in np.flatnonzero(~np.isfinite(x)).tolist():
+                out[i] = None
+            return out
+        kinds = ("rapid", "linear", "arc", "dwell")
+        columns = {"line": self.line.astype(int).tolist(), "kind": [kinds[k] for k in self.kind.tolist()]}
+        for name in ("feed", "time", "time_below_feed", "speed_max", "speed_mean", "deviation", "tolerance"):
+            columns[name] = num(getattr(self, name))
+        return [dict(zip(columns, row)) for row in zip(*columns.values())]
 
 
 @dataclass(frozen=True)
