@@ -55,7 +55,7 @@ def _finite(x):
 def report_json(report: Report, source_lines=None, extra=None) -> str:
     """The report as JSON: one key per line at the top, and one entry per line in the long
     lists (per-line checks, violations, slowdowns), so that it stays greppable and diffable
-    and is written by the C encoder (a 100k-line program's report: 1.4 s -> 0.5 s)."""
+    and is written by the C encoder (a 100k-line program's report: 2.4 s -> 1.0 s)."""
     doc = report_dict(report, source_lines, extra)
     try:
         return _dumps(doc, strict=True)  # the usual case: nothing to clean (numpy scalars, nan) in it
