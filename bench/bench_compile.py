@@ -1,13 +1,18 @@
 """Compile speed and quality: real-time factor on dense CAM output, cycle time against the TOPP bound.
 
 Targets (issue 6): real-time factor ≥ 100 (trajectory seconds per second of
-compile) for a 100k-segment surfacing program on ur5, end to end; cycle time
+compile) for a 100k-segment surfacing program on ur5, end to end (``nctraj compile
+--report`` in a fresh process: imports, parse, plan, checks, TOPP bound, report); cycle time
 ≤ 1.15 × the TOPP (toppra, vel/acc time-optimal) bound on the samples with
 zero violations.  Run: ``.venv/bin/python bench/bench_compile.py [--segments N]``.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -58,16 +63,22 @@ def main():
             print(f"{program.name:<22}{machine:<8}{result.trajectory.duration:>10.3f}{bound:>10.3f}"
                   f"{ratio:>8.3f}{len(result.report.violations):>12}{secs:>11.2f}")
 
-    print(f"\n== dense CAM surfacing, {args.segments} segments, {args.machine} ==")
+    print(f"\n== dense CAM surfacing, {args.segments} segments, {args.machine}: nctraj compile, end to end ==")
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "surfacing.nc"
+        path, report = Path(tmp) / "surfacing.nc", Path(tmp) / "report.json"
         path.write_text(surfacing_program(args.segments))
-        result, secs = compile_timed(path, args.machine, topp=False)
-    duration = result.trajectory.duration
-    print(f"segments {len(result.program.toolpath)}, via points {len(result.via)}, "
-          f"trajectory {duration:.1f} s, compile {secs:.2f} s, "
-          f"real-time factor {duration / secs:.1f} (target >= 100), violations {len(result.report.violations)}")
-
+        load = os.getloadavg()[0]
+        t0 = time.perf_counter()
+        run = subprocess.run([sys.executable, "-m", "nctraj", "compile", str(path), "--machine", args.machine,
+                              "--report", str(report)], capture_output=True, text=True)
+        secs = time.perf_counter() - t0
+        if run.returncode not in (0, 1):
+            raise SystemExit(run.stderr)
+        doc = json.loads(report.read_text())
+    duration = doc["duration"]
+    print(f"segments {args.segments}, trajectory {duration:.1f} s, cycle/TOPP {doc['cycle_over_topp']:.3f}, "
+          f"violations {len(doc['violations'])}, wall {secs:.2f} s (load {load:.2f} before), "
+          f"real-time factor {duration / secs:.1f} (target >= 100)")
 
 if __name__ == "__main__":
     main()

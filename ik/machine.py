@@ -214,7 +214,11 @@ class Machine:
 
         data = self._model.createData()
         q, qd, qdd = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qd, qdd))
-        return np.array([pin.rnea(self._model, data, a, b, c) for a, b, c in zip(q, qd, qdd)])
+        out = np.empty(q.shape)
+        rnea, model = pin.rnea, self._model
+        for i, (a, b, c) in enumerate(zip(q, qd, qdd)):
+            out[i] = rnea(model, data, a, b, c)
+        return out
 
     def to_dict(self) -> dict:
         """The machine as `nctraj machines --format json` prints it (SI units)."""
