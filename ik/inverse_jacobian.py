@@ -1,6 +1,6 @@
 """Joint directions at the via points: dθ/ds = J⁻¹ [t; ω], damped near singularities.
 
-Batched SVD over all via points.  Below ``EPSILON`` the smallest singular value is damped
+Batched over all via points.  Below ``EPSILON`` the smallest singular value is damped
 with the variable factor λ² = (1 - (σ/ε)²) λ_max² (Nakamura and Hanafusa's damped least
 squares), so the joint rates stay bounded where J⁻¹ would blow up; elsewhere it is the exact
 (least-squares, for redundant or over-determined tasks minimum-norm) inverse.
@@ -14,7 +14,27 @@ LAMBDA_MAX = 0.02
 
 
 def damped_pinv(J: np.ndarray, epsilon: float = EPSILON, lambda_max: float = LAMBDA_MAX):
-    """Damped pseudo-inverses (k, n, m) of J (k, m, n), and sigma_min (k,) of each J (one batched SVD)."""
+    """Damped pseudo-inverses (k, n, m) of J (k, m, n), and sigma_min (k,) of each J.
+
+    A square J whose sigma_min (from the eigenvalues of JᵀJ) is clear of ``epsilon``
+    needs no damping: its inverse is J⁻¹ (a batched inverse, ~2x faster than the SVD);
+    the others take the batched SVD.
+    """
+    k, m, n = J.shape
+    if m != n:
+        return _svd_pinv(J, epsilon, lambda_max)
+    lam = np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0]
+    sigma_min = np.sqrt(np.maximum(lam, 0.0))
+    regular = sigma_min > epsilon * (1.0 + 1e-6)
+    Jp = np.empty((k, n, m))
+    Jp[regular] = np.linalg.inv(J[regular])
+    near = ~regular
+    if near.any():
+        Jp[near], sigma_min[near] = _svd_pinv(J[near], epsilon, lambda_max)
+    return Jp, sigma_min
+
+
+def _svd_pinv(J: np.ndarray, epsilon: float, lambda_max: float):
     U, S, Vt = np.linalg.svd(J, full_matrices=False)
     sigma_min = S[:, -1]
     lam2 = np.where(sigma_min < epsilon, (1.0 - (sigma_min / epsilon) ** 2) * lambda_max ** 2, 0.0)
