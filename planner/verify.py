@@ -299,18 +299,18 @@ def verify_program(traj: Trajectory, machine, toolpath=None, stock=None) -> Repo
     (at the servo rate); with the programmed ``toolpath``, feed and path deviation per line;
     with a ``planner.stock.Stock``, every rapid through material.
 
-    The limit check runs in a second thread beside the program's checks: they share
-    nothing, and both spend their time in numpy (and pinocchio) calls.
+    The limit check runs in a forked process beside the program's checks (nctraj.background):
+    they share nothing, and in threads the GIL serialises them (the torque check is a
+    Python loop of inverse-dynamics calls).
     """
-    from concurrent.futures import ThreadPoolExecutor
+    from nctraj.background import Background
 
     torque = machine.inverse_dynamics if machine.dynamics() is not None else None
     if toolpath is None:
         return verify(traj, machine.limits, torque, machine.servo_rate)
-    with ThreadPoolExecutor(1) as pool:
-        limits = pool.submit(verify, traj, machine.limits, torque, machine.servo_rate)
-        checks = program_checks(traj, machine, toolpath, stock)
-        return with_program_checks(limits.result(), checks)
+    limits = Background(verify, traj, machine.limits, torque, machine.servo_rate)
+    checks = program_checks(traj, machine, toolpath, stock)
+    return with_program_checks(limits.result(), checks)
 
 
 @dataclass(frozen=True)
