@@ -31,10 +31,14 @@ the new torque by M⁻¹Δτ (so the held torque is honoured) tracks as well as 
 drifts 8x more energy (0.52 J), and the correction (M⁻¹ and a 6x6 product) costs
 nearly what the saved ABA does (3 % faster).
 
-A computed-torque period with midpoint costs about 10 µs on the UR5 (bench/bench_sim.py:
-~98x real time per CPU second, a plain PD + one-ABA loop ~195x): RNEA 1 µs, two ABA
-3.5-4 µs, 14 numpy operations on 6-vectors at ~0.25 µs each (saturation alone 0.6 µs),
-the τ record 0.4 µs, reading the reference 0.25 µs, the Python calls.
+A computed-torque period with midpoint costs about 9.4 µs on the UR5 (bench/bench_sim.py:
+106-108x real time per CPU second at load 1.3, was 98x; a plain PD + one-ABA loop ~196x):
+RNEA 1 µs, two ABA 3.5 µs, 8 numpy operations at ~0.25 µs each (4 in the law, 4 in the
+midpoint step, which advances θ and θ̇ together on (2, n) blocks), saturation 0.27 µs (the
+clip ufunc), 4 row copies at ~0.1 µs (the τ record, the step's buffers), the record-row
+views, and the Python calls (law, step, two ABA).  Inlining the step into the loop body was
+measured 3 % faster (108x against 105x, median of 7) and not kept: it would be a second
+midpoint beside the one the friction and sub-step paths use.
 """
 from __future__ import annotations
 
@@ -109,15 +113,18 @@ def _acceleration(plant: Plant, data):
     return lambda q, qd, tau: aba(model, data, q, qd, tau, world)
 
 
-# A step(q, qd, tau, q1, qd1) writes the state one period (or sub-step) later into q1, qd1:
-# the loop hands it the next record rows, so the state is never copied (a row copy costs
-# ~0.25 µs, as much as a vector operation).  q1, qd1 must not alias q, qd.  h is an (n,)
-# array because array × array costs ~0.25 µs in numpy on 6-vectors and scalar × array ~0.4.
+# A step(q, qd, tau, q1, qd1, x, x1) writes the state one period (or sub-step) later into
+# q1, qd1: the loop hands it the next record rows, so the state is never copied (a row copy
+# costs ~0.1 µs).  x, x1 are the same states stacked as (2, n) rows [θ; θ̇] (q, qd are x's rows
+# and q1, qd1 x1's), so that a step can advance θ and θ̇ in one operation on the (2, n) block:
+# on 6-vectors a numpy operation costs ~0.25 µs whatever its size, and besides ABA a step
+# is those operations.  x1 must not alias x.  h is an (n,) array because array × array costs
+# ~0.25 µs in numpy on 6-vectors and scalar × array ~0.4.
 
 def _euler(f, h):
     multiply = np.multiply
 
-    def step(q, qd, tau, q1, qd1):
+    def step(q, qd, tau, q1, qd1, x, x1):
         multiply(h, f(q, qd, tau), qd1)
         qd1 += qd
         multiply(h, qd1, q1)
@@ -126,23 +133,34 @@ def _euler(f, h):
 
 
 def _midpoint(f, h):
-    half, multiply = 0.5 * h, np.multiply
+    """Explicit midpoint: [θ_m; θ̇_m] = x + h/2 [θ̇; f(x)], x1 = x + h [θ̇_m; f(θ_m, θ̇_m)].
 
-    def step(q, qd, tau, q1, qd1):
-        vm = f(q, qd, tau)   # a new array: turned in place into θ̇ + h/2 θ̈
-        vm *= half
-        vm += qd
-        multiply(h, f(q + half * qd, vm, tau), qd1)
-        qd1 += qd
-        multiply(h, vm, q1)
-        q1 += q
+    Four operations on (2, n) blocks and three row copies (~0.1 µs each) where the same sums
+    on (n,) vectors take eight operations; bit for bit the textbook's values."""
+    n = len(h)
+    whole, half = np.broadcast_to(h, (2, n)).copy(), np.broadcast_to(0.5 * h, (2, n)).copy()
+    multiply, add = np.multiply, np.add
+    rates = np.empty((2, n))            # [θ̇; θ̈] at the start of the step
+    rate0, rate1 = rates
+    mid = np.empty((3, n))              # [θ_m; θ̇_m; θ̈_m]: rows 0-1 the midpoint state, 1-2 its rate
+    qm, vm, am = mid
+    state_m, rate_m = mid[:2], mid[1:]
+
+    def step(q, qd, tau, q1, qd1, x, x1):
+        rate0[...] = qd
+        rate1[...] = f(q, qd, tau)
+        multiply(half, rates, state_m)
+        add(state_m, x, state_m)
+        am[...] = f(qm, vm, tau)
+        multiply(whole, rate_m, x1)
+        x1 += x
     return step
 
 
 def _rk4(f, h):
     half, sixth = 0.5 * h, h / 6.0
 
-    def step(q, qd, tau, q1, qd1):
+    def step(q, qd, tau, q1, qd1, x, x1):
         k1v = f(q, qd, tau)
         k2q = qd + half * k1v
         k2v = f(q + half * qd, k2q, tau)
@@ -159,7 +177,7 @@ INTEGRATOR_STEPS = {"midpoint": _midpoint, "euler": _euler, "rk4": _rk4}
 
 
 def _stepper(plant: Plant, data, dt: float, integrator: str, substeps: int):
-    """The period's step(q, qd, tau, q1, qd1): ``substeps`` steps of ``integrator``, each
+    """The period's step(q, qd, tau, q1, qd1, x, x1): ``substeps`` steps of ``integrator``, each
     followed by the friction step when the plant has friction."""
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
@@ -170,16 +188,17 @@ def _stepper(plant: Plant, data, dt: float, integrator: str, substeps: int):
     if plant.has_friction:
         smooth, friction_step = one, plant.friction_step
 
-        def one(q, qd, tau, q1, qd1):
-            smooth(q, qd, tau, q1, qd1)
+        def one(q, qd, tau, q1, qd1, x, x1):
+            smooth(q, qd, tau, q1, qd1, x, x1)
             qd1[:] = friction_step(data, q1, qd1, h)
     if substeps == 1:
         return one
 
-    def step(q, qd, tau, q1, qd1):
+    def step(q, qd, tau, q1, qd1, x, x1):
         for _ in range(substeps):
-            one(q, qd, tau, q1, qd1)
-            q, qd = q1.copy(), qd1.copy()
+            one(q, qd, tau, q1, qd1, x, x1)
+            x = x1.copy()
+            q, qd = x[0], x[1]
     return step
 
 
@@ -199,6 +218,12 @@ def _through_encoders(torque, resolution, rate: float, n: int):
         previous = q_seen
         return torque(t, q_seen, qd_seen, ref)
     return sensed
+
+
+def _clip_ufunc():
+    """numpy's clip ufunc: np.clip is a Python wrapper around it costing 1.4 µs on 6-vectors,
+    minimum(maximum()) two operations, 0.6 µs; the ufunc itself 0.27 µs, same values."""
+    return (np._core if hasattr(np, "_core") else np.core).umath.clip
 
 
 def _references(controller, q_ref, qd_ref, qdd_ref):
@@ -235,37 +260,38 @@ def simulate(plant: Plant, controller, trajectory: Trajectory, rate: float, *,
     step = _stepper(plant, data, dt, integrator, substeps)
     torque = _through_encoders(controller.torque, encoder_resolution, rate, n)
     records = getattr(controller, "estimates", None) is not None
-    out_q = np.empty((steps + 1, n))  # row k + 1 is written by the step of period k
-    out_qd = np.empty((steps + 1, n))
+    out_x = np.empty((steps + 1, 2, n))  # [θ; θ̇] rows; row k + 1 is written by the step of period k
+    out_q, out_qd = out_x[:, 0], out_x[:, 1]
     out_q[0] = q_ref[0] if q0 is None else q0
     out_qd[0] = qd_ref[0] if qd0 is None else qd0
     out_tau = np.empty((steps, n))
     out_est = np.empty((steps, len(controller.estimates))) if records else None
     lo, hi = -plant.torque_limit, plant.torque_limit
-    clip, minimum, maximum, check = plant.saturates, np.minimum, np.maximum, DIVERGENCE_CHECK
-    periods = zip(t.tolist(), _references(controller, q_ref, qd_ref, qdd_ref), out_q[1:], out_qd[1:])
-    q, qd = out_q[0], out_qd[0]
+    saturates, clip, check = plant.saturates, _clip_ufunc(), DIVERGENCE_CHECK
+    periods = zip(t.tolist(), _references(controller, q_ref, qd_ref, qdd_ref), out_x[1:], out_q[1:], out_qd[1:],
+                  out_tau)
+    x, q, qd = out_x[0], out_q[0], out_qd[0]
     diverged_at = None
 
     with np.errstate(over="ignore", invalid="ignore"):  # divergence is reported, not warned
-        for k, (tk, ref, q1, qd1) in enumerate(periods):
+        for k, (tk, ref, x1, q1, qd1, tau_k) in enumerate(periods):
             tau = torque(tk, q, qd, ref)
-            out_tau[k] = tau
+            tau_k[...] = tau
             if records:
                 out_est[k] = controller.estimates
-            step(q, qd, minimum(maximum(tau, lo), hi) if clip else tau, q1, qd1)
+            step(q, qd, clip(tau, lo, hi) if saturates else tau, q1, qd1, x, x1)
             if k % check == 0 and not np.abs(qd1).max() < DIVERGED_SPEED:   # also catches nan
                 fine = np.abs(out_qd[:k + 1]).max(axis=1) < DIVERGED_SPEED
                 fine &= np.all(np.isfinite(out_q[:k + 1]) & np.isfinite(out_tau[:k + 1]), axis=1)
                 steps = max(1, int(np.argmin(fine)) if not fine.all() else k + 1)
                 diverged_at = float(t[steps - 1])
                 break
-            q, qd = q1, qd1
+            x, q, qd = x1, q1, qd1
 
     t, q_ref, qd_ref, qdd_ref = t[:steps], q_ref[:steps], qd_ref[:steps], qdd_ref[:steps]
-    out_q, out_qd, out_tau = out_q[:steps], out_qd[:steps], out_tau[:steps]
+    out_q, out_qd, out_tau = out_q[:steps].copy(), out_qd[:steps].copy(), out_tau[:steps]   # contiguous
     out_est = None if out_est is None else out_est[:steps]
-    applied = np.clip(out_tau, lo, hi) if clip else out_tau
+    applied = np.clip(out_tau, lo, hi) if saturates else out_tau
     names, truth = (), None
     if records:
         names = tuple(controller.estimate_names)

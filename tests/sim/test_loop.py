@@ -58,3 +58,32 @@ def test_loop_steps_equal_the_textbook_steps(integrator, friction, substeps):
                 qd = plant.friction_step(data, q, qd, h)
         worst = max(worst, np.abs(q - r.q[k + 1]).max(), np.abs(qd - r.qd[k + 1]).max())
     assert worst < 1e-12 and np.abs(r.qd).max() > 1.0        # rad, rad/s: to rounding, and moving
+
+
+@pytest.mark.parametrize("hooks", [False, True])
+def test_computed_torque_loop_equals_the_textbook_midpoint(hooks):
+    # The default path (computed torque, midpoint, saturating drives) and the same with every
+    # hook on: adaptive law (estimates recorded), a payload it lacks, encoders, friction.  The
+    # states the loop records must be textbook midpoint steps of the torques it applied.
+    import ik
+
+    machine = ik.load_machine("ur5")
+    model, tool = machine.dynamics()
+    extra = dict(payload=2.0, viscous=[2.0, 2.0, 1.0, 0.1, 0.1, 0.1], coulomb=0.05) if hooks else {}
+    plant = Plant.build(model, tool, torque_limit=0.3 * machine.limits.torque, **extra)
+    q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
+    goal = Trajectory(np.array([0.0, 0.3]), (q0 + 0.4)[None, None, :])
+    law = make_controller("adaptive" if hooks else "computed-torque", model, tool, q0, bandwidth=40.0)
+    r = simulate(plant, law, goal, 1000.0, q0=q0, encoder_resolution=plant.encoder_resolution(2 ** 20)
+                 if hooks else None)
+    assert np.any(r.tau != r.tau_cmd) and (r.estimates is not None) == hooks
+
+    data = model.createData()
+    f = lambda q, qd, tau: pin.aba(plant.model, data, q, qd, tau)
+    worst = 0.0
+    for k in range(len(r.t) - 1):
+        q, qd = textbook_step("midpoint", f, r.q[k], r.qd[k], r.tau[k], 1e-3)
+        if hooks:
+            qd = plant.friction_step(data, q, qd, 1e-3)
+        worst = max(worst, np.abs(q - r.q[k + 1]).max(), np.abs(qd - r.qd[k + 1]).max())
+    assert worst < 1e-12 and np.abs(r.qd).max() > 1.0
