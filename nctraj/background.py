@@ -2,9 +2,9 @@
 
 For CPU-bound stages that hold the GIL (toppra's per-grid-point Python loops),
 a thread would not overlap; a forked process inherits everything already
-imported and computed, so starting it costs milliseconds.  Where fork is not
-available (Windows, macOS defaults) or the child dies, the function simply
-runs here when its result is asked for.
+imported and computed, so starting it costs milliseconds.  Off Linux (fork is
+missing on Windows and unsafe with macOS system libraries) or where the child
+dies, the function simply runs here when its result is asked for.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ class Background:
     def __init__(self, fn, *args):
         self.fn, self.args = fn, args
         self.process = self.inbox = None
-        if "fork" in multiprocessing.get_all_start_methods():
+        if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods():
             sys.stdout.flush()  # a forked child must not write our buffered output a second time
             sys.stderr.flush()
             ctx = multiprocessing.get_context("fork")
