@@ -1,6 +1,7 @@
 """nctraj.background: a function computed in a forked process gives what it gives here, errors included."""
 import multiprocessing
 import os
+import sys
 import time
 
 import pytest
@@ -19,7 +20,7 @@ def _fail(message):
 def test_result_comes_from_another_process_where_fork_exists():
     value, pid = Background(_square_and_pid, 7).result()
     assert value == 49
-    if "fork" in multiprocessing.get_all_start_methods():
+    if sys.platform.startswith("linux"):
         assert pid != os.getpid()
 
 
