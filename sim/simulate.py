@@ -222,8 +222,11 @@ def _through_encoders(torque, resolution, rate: float, n: int):
 
 def _clip_ufunc():
     """numpy's clip ufunc: np.clip is a Python wrapper around it costing 1.4 µs on 6-vectors,
-    minimum(maximum()) two operations, 0.6 µs; the ufunc itself 0.27 µs, same values."""
-    return (np._core if hasattr(np, "_core") else np.core).umath.clip
+    minimum(maximum()) two operations, 0.6 µs; the ufunc itself 0.27 µs, same values.  It is
+    not public API: where a numpy release no longer has it, minimum(maximum())."""
+    core = getattr(np, "_core", None) or getattr(np, "core", None)
+    clip = getattr(getattr(core, "umath", None), "clip", None)
+    return clip if isinstance(clip, np.ufunc) else (lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi))
 
 
 def _references(controller, q_ref, qd_ref, qdd_ref):
