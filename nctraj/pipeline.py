@@ -87,6 +87,14 @@ def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step,
     return via, jp, planned, job
 
 
+def _start_topp_bound(jp: JointPath, limits) -> Background:
+    """The TOPP bound in a forked process; toppra is imported here first, once, so that
+    the children inherit it instead of each importing it again (0.6 s)."""
+    import toppra  # noqa: F401
+
+    return Background(topp_bound, jp, limits)
+
+
 def _silent(stage: str) -> None:
     pass
 
@@ -111,7 +119,7 @@ def compile_program(path, machine, options: CompileOptions = CompileOptions(), t
     # blends may eat a line whole (half for each of its corners): merge what is left
     toolpath = merge_short_moves(blend_corners(toolpath, machine.default_tolerance, options.chord_tol), MIN_MOVE)
     # the TOPP bound computes in a second process while this one plans and checks
-    start = (lambda jp: Background(topp_bound, jp, machine.limits)) if options.topp_bound else None
+    start = (lambda jp: _start_topp_bound(jp, machine.limits)) if options.topp_bound else None
     via, jp, planned, topp = _plan_within_tolerance(toolpath, machine, options, max_step, progress, start)
     progress("checking limits, feed and path")
     report = verify_program(planned.trajectory, machine, program.toolpath, stock)
