@@ -12,8 +12,8 @@ from ik.jointpath import JointPath
 from nctraj.background import Background
 from planner.blend import blend_corners
 from planner.densify import path_deviation, refine_steps, rows_to_refine
-from planner.path_check import SegmentGeometry
 from planner.merge import merge_short_moves
+from planner.path_check import SegmentGeometry
 from planner.plan import Plan, PlanOptions, Slowdown, plan, slowdowns
 from planner.topp import topp_bound
 from planner.trajectory import Trajectory
