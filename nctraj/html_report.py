@@ -17,7 +17,8 @@ import numpy as np
 from nctraj.report import source_line, summary_lines, violation_value
 from planner.path_check import FEED_TOL
 from planner.trajectory import Trajectory
-from planner.verify import CHUNK, QUANTITIES, Report, dense_times
+from planner.path_check import sample_times
+from planner.verify import CHUNK, QUANTITIES, Report
 
 #: Plot size (px) and envelope columns.
 WIDTH, HEIGHT, MARGIN_L, MARGIN_R, MARGIN_T, MARGIN_B = 960, 230, 64, 150, 14, 34
@@ -26,6 +27,8 @@ COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#1
 LIMIT_COLOUR, VIOLATION_COLOUR = "#d62728", "#d62728"
 #: Rows of the violation table (the JSON report has them all).
 MAX_ROWS = 2000
+#: Points inside every piece on the plots' grid (besides the breakpoints and the servo-rate grid).
+PLOT_POINTS_PER_PIECE = 4
 
 STYLE = """
 body{font:14px/1.4 system-ui,sans-serif;margin:24px;color:#222;max-width:1200px}
@@ -71,12 +74,13 @@ class _Envelopes:
 
 
 def _joint_envelopes(traj: Trajectory, limits, torque=None, torque_rate: float = 1000.0):
-    """quantity -> (times, lo, hi) of value / limit per joint (signed), over the verifier's grid."""
+    """quantity -> (times, lo, hi) of value / limit per joint (signed), over the breakpoints,
+    PLOT_POINTS_PER_PIECE points inside every piece and the servo-rate grid."""
     t0, t1 = traj.start_time, traj.start_time + traj.duration
     n = traj.n_joints
     lim = {"velocity": limits.velocity, "acceleration": limits.acceleration, "jerk": limits.jerk}
     env = {q: _Envelopes(t0, t1, n) for q in lim}
-    t = dense_times(traj, torque_rate)  # the servo rate: the plots' envelopes need no more
+    t = sample_times(traj, torque_rate, PLOT_POINTS_PER_PIECE)  # the servo rate: the plots' envelopes need no more
     for s in range(0, t.size, CHUNK):
         tc = t[s:s + CHUNK]
         for order, q in enumerate(("velocity", "acceleration", "jerk"), start=1):

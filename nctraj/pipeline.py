@@ -50,13 +50,6 @@ class Compiled:
     slowdowns: list[Slowdown]  # lines where a joint limit holds the speed below the feed
 
 
-def machine_torque(machine):
-    """``tau(q, qd, qdd)`` of the machine's dynamics, or None when it has none."""
-    if machine.dynamics() is None:
-        return None
-    return machine.inverse_dynamics
-
-
 def _plan_within_tolerance(toolpath, machine, options: CompileOptions, max_step, progress, start=None):
     """Discretise, solve and plan; split segments whose tool path bows out of
     tolerance (the segment's G64 P, else the machine's) and plan again.

@@ -20,7 +20,7 @@ import numpy as np
 
 from gcode.toolpath import ARC, LINEAR, RAPID, Toolpath, _ArcGeometry
 from planner.trajectory import Trajectory
-from planner.verify import Violation, dense_times
+from planner.verify import Violation
 
 #: Relative band around the programmed feed: faster is a violation, slower counts as time below feed.
 FEED_TOL = 0.01
@@ -159,10 +159,14 @@ def _urdf_motion(machine, q, qd):
     return motion(q, qd)
 
 
-def sample_times(traj: Trajectory, rate: float) -> np.ndarray:
-    """Breakpoints, POINTS_PER_PIECE inside every piece and a uniform grid at ``rate`` (the servo rate:
-    the instants the controller is commanded at)."""
-    return dense_times(traj, rate=rate, per_piece=POINTS_PER_PIECE)
+def sample_times(traj: Trajectory, rate: float, per_piece: int = POINTS_PER_PIECE) -> np.ndarray:
+    """Breakpoints, ``per_piece`` points inside every piece and a uniform grid at ``rate`` (the servo
+    rate: the instants the controller is commanded at)."""
+    b = traj.breaks
+    frac = (np.arange(per_piece) + 0.5) / per_piece
+    inside = (b[:-1, None] + np.diff(b)[:, None] * frac[None, :]).ravel()
+    grid = np.arange(b[0], b[-1], 1.0 / rate) if rate > 0 else np.zeros(0)
+    return np.unique(np.concatenate([b, inside, grid]))
 
 
 def _weights(t: np.ndarray) -> np.ndarray:

@@ -4,7 +4,7 @@ Per piece of degree ≤ 5: the jerk is at most quadratic, so its peak is at an
 end or at the vertex; the acceleration at most cubic, its peak at an end or a
 root of the (quadratic) jerk; the velocity, the smoothest of the three, is
 taken at the ends and the middle.  Vectorised over all pieces; the independent
-report still comes from planner.verify, which samples densely.
+report still comes from planner.verify (planner.piece_check), with its own exact extremes.
 """
 from __future__ import annotations
 

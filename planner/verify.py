@@ -20,9 +20,6 @@ from planner.piece_check import OrderCheck, check_order, over_limit
 from planner.trajectory import Trajectory
 
 QUANTITIES = ("position", "velocity", "acceleration", "jerk", "torque")
-#: Dense grid (tool samples, plots): at least this rate (Hz) and this many samples inside every piece.
-GRID_RATE = 2000.0
-SAMPLES_PER_PIECE = 4
 #: Torque (one inverse-dynamics call per sample) is checked on a uniform grid at the
 #: machine's servo rate (this rate when none is given), plus every breakpoint.
 TORQUE_RATE = 1000.0
@@ -129,16 +126,12 @@ def _diff(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.gradient(y, t, axis=0, edge_order=1)
 
 
-def dense_times(traj: Trajectory, rate: float = GRID_RATE, per_piece: int = SAMPLES_PER_PIECE) -> np.ndarray:
-    """Every breakpoint, ``per_piece`` points inside every piece, and a uniform grid at ``rate``."""
-    b = traj.breaks
-    frac = (np.arange(per_piece) + 0.5) / per_piece
-    inside = (b[:-1, None] + np.diff(b)[:, None] * frac[None, :]).ravel()
-    grid = np.arange(b[0], b[-1], 1.0 / rate) if rate > 0 else np.zeros(0)
-    return np.unique(np.concatenate([b, inside, grid]))
-
-
 TorqueFn = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+
+
+def machine_torque(machine) -> TorqueFn | None:
+    """``tau(q, qd, qdd)`` of the machine's dynamics, or None when it has none."""
+    return machine.inverse_dynamics if machine.dynamics() is not None else None
 
 
 def torque_times(traj: Trajectory, rate: float) -> np.ndarray:
@@ -305,7 +298,7 @@ def verify_program(traj: Trajectory, machine, toolpath=None, stock=None) -> Repo
     """
     from nctraj.background import Background
 
-    torque = machine.inverse_dynamics if machine.dynamics() is not None else None
+    torque = machine_torque(machine)
     if toolpath is None:
         return verify(traj, machine.limits, torque, machine.servo_rate)
     limits = Background(verify, traj, machine.limits, torque, machine.servo_rate)

@@ -41,10 +41,9 @@ def command(trajectory, machine, program, dialect, stock_path, report_path, html
 
     Exit code 0 when every limit holds, 1 when one is violated or the file is bad.
     """
-    from nctraj.pipeline import machine_torque
     from nctraj.report import render_text
     from nctraj.trajio import read_trajectory, read_trajectory_file
-    from planner.verify import check_program, verify
+    from planner.verify import check_program, machine_torque, verify
 
     if stock_path and not program:
         raise click.UsageError("--stock needs --program (the rapids are the program's G0 moves)")
@@ -91,7 +90,7 @@ def load_stock(machine, stl):
 
 def write_outputs(report, traj, machine, lines, header, report_path, html_path, extra):
     """--report JSON and --html page, each written atomically."""
-    from nctraj.pipeline import machine_torque
+    from planner.verify import machine_torque
     from nctraj.report import report_json
     from nctraj.trajio import write_atomic
 
