@@ -13,6 +13,8 @@ from ik.errors import PointError
 from ik.jointpath import JointLimits
 
 TWO_PI = 2.0 * np.pi
+#: A joint step no larger than this (rad or m) is never a jump, whatever the tool motion explains.
+JUMP_FLOOR = 0.05
 
 
 def unwrap(q: np.ndarray, revolute: np.ndarray, seed: np.ndarray, limits: JointLimits) -> np.ndarray:
@@ -66,8 +68,15 @@ def check_limits(q: np.ndarray, limits: JointLimits, names, revolute: np.ndarray
         raise PointError(i, limit_message(q[i], limits, names, revolute))
 
 
+def may_jump(q: np.ndarray, floor: float = JUMP_FLOOR) -> bool:
+    """Whether :func:`check_jumps` could find a jump in q (k, n): only a joint step beyond ``floor``
+    can be one (its bound is ``floor`` plus a multiple of a magnitude), so a path without one
+    needs no predicted steps at all."""
+    return len(q) > 1 and bool(np.any(np.abs(np.diff(q, axis=0)) > floor))
+
+
 def check_jumps(q: np.ndarray, predicted: np.ndarray, sigma_min: np.ndarray, names,
-                factor: float = 3.0, floor: float = 0.05) -> None:
+                factor: float = 3.0, floor: float = JUMP_FLOOR) -> None:
     """PointError where a joint moves much more than the tool motion explains.
 
     ``predicted`` (k-1, n) is the first-order joint step J⁺Δx of each step (the larger of the

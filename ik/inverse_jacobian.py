@@ -47,9 +47,9 @@ def _svd_pinv(J: np.ndarray, epsilon: float, lambda_max: float):
 CHUNK = 32768
 
 
-def rates_and_steps(J: np.ndarray, V: np.ndarray, dx: np.ndarray):
+def rates_and_steps(J: np.ndarray, V: np.ndarray, dx: np.ndarray, steps: bool = True):
     """dq/ds (k, n) = J⁺V, sigma_min (k,), and the joint steps J⁺Δx (k-1, n) each task step dx
-    (k-1, m) explains (the larger of its two ends), chunk by chunk."""
+    (k-1, m) explains (the larger of its two ends), chunk by chunk; without ``steps``, None for them."""
     k, _, n = J.shape
     dq, sigma = np.empty((k, n)), np.empty(k)
     a, b = np.empty((max(k - 1, 0), n)), np.empty((max(k - 1, 0), n))
@@ -57,8 +57,10 @@ def rates_and_steps(J: np.ndarray, V: np.ndarray, dx: np.ndarray):
         e = min(s + CHUNK, k)
         Jp, sigma[s:e] = damped_pinv(J[s:e])
         dq[s:e] = np.einsum("knm,km->kn", Jp, V[s:e])
+        if not steps:
+            continue
         hi = min(e, k - 1)  # steps i in [s, hi) start here
         a[s:hi] = np.einsum("knm,km->kn", Jp[:hi - s], dx[s:hi])
         lo = max(s, 1)  # steps i - 1 for i in [lo, e) end here
         b[lo - 1:e - 1] = np.einsum("knm,km->kn", Jp[lo - s:], dx[lo - 1:e - 1])
-    return dq, sigma, np.maximum(np.abs(a), np.abs(b))
+    return dq, sigma, (np.maximum(np.abs(a), np.abs(b)) if steps else None)

@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 
 from gcode.toolpath import ViaPoints
-from ik.consistency import check_jumps, check_limits
+from ik.consistency import check_jumps, check_limits, may_jump
 from ik.describe import machine_dict
 from ik.errors import IKError, MachineError, PointError
 from ik.inverse_jacobian import rates_and_steps
@@ -239,13 +239,19 @@ class Machine:
             check_limits(q, self.limits, self.joint_names, self.kin.revolute)
             V = np.concatenate([via.tangent[a:e], omega[a:e]], axis=1)
             J, V, dx = task_rows(self._at_tcp(T_f, J_f), V, T_work, self.kin.task_rows, self.follows_tool_axis_only)
+            # a unique, everywhere-regular IK cannot flip; elsewhere only a joint step beyond the
+            # jump check's floor can be a flip, and only then are the predicted steps needed
+            jumps = not self.kin.never_singular and may_jump(q)
             held = getattr(self.kin, "held", None)  # joints the task leaves still (ik.kinematics.urdf)
             if held is not None and held.any():
-                dq_ds, steps = np.zeros((e - a, self.kin.n)), np.zeros((max(e - a - 1, 0), self.kin.n))
-                dq_ds[:, ~held], sigma, steps[:, ~held] = rates_and_steps(J[:, :, ~held], V, dx)
+                dq_ds = np.zeros((e - a, self.kin.n))
+                dq_ds[:, ~held], sigma, part = rates_and_steps(J[:, :, ~held], V, dx, jumps)
+                if jumps:
+                    steps = np.zeros((max(e - a - 1, 0), self.kin.n))
+                    steps[:, ~held] = part
             else:
-                dq_ds, sigma, steps = rates_and_steps(J, V, dx)
-            if not self.kin.never_singular:  # a unique, everywhere-regular IK cannot flip
+                dq_ds, sigma, steps = rates_and_steps(J, V, dx, jumps)
+            if jumps:
                 check_jumps(q, steps, sigma, self.joint_names)
         except PointError as err:
             raise PointError(err.index + a, err.message) from None
