@@ -196,47 +196,72 @@ class Machine:
         R = self.work_T_base[:3, :3]
         return np.concatenate([R @ Jv, R @ J[:, 3:]], axis=1)
 
-    def solve(self, via: ViaPoints, seed: np.ndarray | None = None) -> JointPath:
+    def solve(self, via: ViaPoints, seed: np.ndarray | None = None, *, rates: bool = True) -> JointPath:
         """Joint positions, directions dθ/ds and sigma_min at every via point (IKError with the line).
 
         Closed forms run in blocks of ``BLOCK`` via points (overlapping by one, each continuing
         from the last), which bounds the memory of long programs; numerical IK runs in one.
+        Without ``rates`` the path's dq_ds and sigma_min are nan (for a caller that reads only q,
+        the TOPP bound): the same q, refused at the same points with the same errors (where a
+        joint step could be a jump, the full solve runs to check it), without the Jacobians.
         """
         if via.identity is not None and via.identity.any():  # rows in identity kinematics ([mcodes])
             from ik.identity import solve_mixed
 
             return solve_mixed(self, via)
         k, n = len(via), self.kin.n
-        q, dq_ds, sigma = np.zeros((k, n)), np.zeros((k, n)), np.zeros(k)
+        q = np.zeros((k, n))
+        dq_ds, sigma = (np.zeros((k, n)), np.zeros(k)) if rates else (np.full((k, n), np.nan), np.full(k, np.nan))
         try:
             check_rotary_words(via.rotary, self.kin.rotary_words)
-            R, omega = self._tool_motion(via)
+            R, omega = self._tool_motion(via, rates)
             block = BLOCK if self.kin.branch_names else max(k, 1)
-            seed = self.home if seed is None else np.asarray(seed, float)
+            first = seed = self.home if seed is None else np.asarray(seed, float)
             for start in range(0, k, block):
                 a, e = max(start - 1, 0), min(start + block, k)
-                q[a:e], dq_ds[a:e], sigma[a:e] = self._solve_rows(via, R, omega, a, e, seed)
+                if rates:
+                    q[a:e], dq_ds[a:e], sigma[a:e] = self._solve_rows(via, R, omega, a, e, seed)
+                elif self._solve_positions(via, R, a, e, seed, q):
+                    return self.solve(via, first)  # a step the jump check must look at
                 seed = q[e - 1]
         except PointError as err:
             raise IKError(f"{self.name}: {err.message}", line=int(via.line[err.index])) from None
-        if self.kin.never_singular:
+        if self.kin.never_singular and rates:
             sigma = np.full(k, np.inf)
         return JointPath(joint_names=self.joint_names, q=q, dq_ds=dq_ds, sigma_min=sigma, via=via)
+
+    def _reached(self, via, R, a: int, e: int, seed, jacobian: bool):
+        """IK of via points a..e-1 and the checks that it reached them: (q, flange poses and
+        Jacobians (None without ``jacobian``), target TCP poses in the work frame)."""
+        T_work = transform(R[a:e], via.position[a:e])
+        T_flange = self.spec.base_T_work @ T_work @ self._tool_T_flange
+        q = self.kin.solve(T_flange, seed, self.spec.config, via.rotary[a:e])
+        T_f, J_f = self.kin.fk_jacobian(q) if jacobian else (self.kin.fk(q), None)
+        T_reached = self.work_T_base @ T_f @ self.spec.flange_T_tool
+        if self.follows_tool_axis_only:
+            check_axis(T_reached, T_work, self.spec.max_tool_rotation_rate)
+            T_work = T_reached  # the rotation about the axis is what the IK chose
+        else:
+            check_pose(T_reached, T_work, with_orientation=max(self.kin.task_rows) >= 3)
+        check_limits(q, self.limits, self.joint_names, self.kin.revolute)
+        return q, T_f, J_f, T_work
+
+    def _solve_positions(self, via, R, a: int, e: int, seed, out: np.ndarray) -> bool:
+        """q of via points a..e-1 into ``out`` with every check of :meth:`_solve_rows` but the
+        jump check; True (and nothing written) where a joint step could be a jump."""
+        try:
+            q = self._reached(via, R, a, e, seed, jacobian=False)[0]
+        except PointError as err:
+            raise PointError(err.index + a, err.message) from None
+        if not self.kin.never_singular and may_jump(q):
+            return True
+        out[a:e] = q
+        return False
 
     def _solve_rows(self, via, R, omega, a: int, e: int, seed):
         """IK, checks and joint rates of via points a..e-1 (PointError indices are global)."""
         try:
-            T_work = transform(R[a:e], via.position[a:e])
-            T_flange = self.spec.base_T_work @ T_work @ self._tool_T_flange
-            q = self.kin.solve(T_flange, seed, self.spec.config, via.rotary[a:e])
-            T_f, J_f = self.kin.fk_jacobian(q)
-            T_reached = self.work_T_base @ T_f @ self.spec.flange_T_tool
-            if self.follows_tool_axis_only:
-                check_axis(T_reached, T_work, self.spec.max_tool_rotation_rate)
-                T_work = T_reached  # the rotation about the axis is what the IK chose
-            else:
-                check_pose(T_reached, T_work, with_orientation=max(self.kin.task_rows) >= 3)
-            check_limits(q, self.limits, self.joint_names, self.kin.revolute)
+            q, T_f, J_f, T_work = self._reached(via, R, a, e, seed, jacobian=True)
             V = np.concatenate([via.tangent[a:e], omega[a:e]], axis=1)
             J, V, dx = task_rows(self._at_tcp(T_f, J_f), V, T_work, self.kin.task_rows, self.follows_tool_axis_only)
             # a unique, everywhere-regular IK cannot flip; elsewhere only a joint step beyond the
@@ -266,13 +291,16 @@ class Machine:
         """The rotation about the tool axis is chosen along the path (tool_rotation = "free")."""
         return self.spec.tool_rotation == "free" and 5 in self.kin.task_rows and bool(self.kin.branch_names)
 
-    def _tool_motion(self, via: ViaPoints):
-        """Tool orientations (k, 3, 3) and their angular rates per metre of path (k, 3), work frame."""
-        R, omega = self.kin.orientation(via.rotary), self.kin.angular_rate(via.rotary, via.rotary_rate)
+    def _tool_motion(self, via: ViaPoints, rates: bool = True):
+        """Tool orientations (k, 3, 3) and their angular rates per metre of path (k, 3; None
+        without ``rates``), work frame."""
+        R = self.kin.orientation(via.rotary)
+        omega = self.kin.angular_rate(via.rotary, via.rotary_rate) if rates else None
         if self.chooses_tool_rotation and len(via):  # turned about the tool axis by psi(s)
             psi, dpsi = free_rotation(self, via.position, R, self.spec.max_tool_rotation_rate)
             R = R @ rot(2, psi)
-            omega = omega + R[:, :, 2] * dpsi[:, None]
+            if rates:
+                omega = omega + R[:, :, 2] * dpsi[:, None]
         return R, omega
 
     @property

@@ -162,7 +162,8 @@ def _programmed_bound(merged, machine, options: CompileOptions, max_step) -> flo
     discretised and solved like the path followed (its first round: programmed moves need no
     densifying for the bound).  The blend is done here, in the fork, not before it starts."""
     toolpath = _blend(merged, machine, options)
-    return topp_bound(machine.solve(toolpath.discretize(options.chord_tol, max_step)), machine.limits)
+    via = toolpath.discretize(options.chord_tol, max_step)
+    return topp_bound(machine.solve(via, rates=False), machine.limits)  # the bound reads q, not dq/ds
 
 
 def _bound_or_none(job: Background) -> float | None:

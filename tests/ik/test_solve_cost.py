@@ -6,9 +6,15 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+import ik
+import ik.consistency
+import ik.machine
+
 from ik.consistency import JUMP_FLOOR, check_jumps, may_jump
 from ik.errors import PointError
 from ik.inverse_jacobian import rates_and_steps
+from ikcheck import line_path, rotary_words, via_points
+from planner.topp import topp_bound
 
 
 @settings(max_examples=60, deadline=None)
@@ -40,3 +46,84 @@ def test_rates_without_steps_are_the_same_bits(m_):
     np.testing.assert_array_equal(dq2, dq)
     np.testing.assert_array_equal(sigma2, sigma)
 
+
+
+def _raster(k=400):
+    """A dense zig-zag over the sample box, with tangents, like CAM output."""
+    rows = [line_path([0.0, 0.015 * i, 0.0], [0.12, 0.015 * i, 0.01], k // 8) for i in range(8)]
+    pts = np.vstack([r if i % 2 == 0 else r[::-1] for i, r in enumerate(rows)])
+    t = np.gradient(pts, axis=0)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    return via_points(pts, tangent=t)
+
+
+def wrist_crossing(m, k=41):
+    q = np.tile(m.home, (k, 1))
+    q[:, 4] = np.linspace(0.3, -0.3, k)
+    q[:, 3] += np.linspace(0.0, 0.2, k)
+    T = m.tool_pose(q)
+    return via_points(T[:, :3, 3], rotary=rotary_words(T[:, :3, :3], m.spec.tool_orientation),
+                      line=np.arange(1, k + 1))
+
+
+def _outcome(m, via, **kw):
+    try:
+        return m.solve(via, **kw)
+    except ik.IKError as e:
+        return (type(e), str(e), e.line)
+
+
+@pytest.mark.parametrize("name", ["ur5", "mill3", "trunnion5", "head5bc", "scara", "panda"])
+def test_positions_only_is_the_same_q_and_the_same_refusals(name):
+    m = ik.load_machine(name)
+    rng = np.random.default_rng(len(name))
+    via = _raster(160 if name == "panda" else 400)
+    cases = [via]
+    far = via_points(np.vstack([via.position[:5], via.position[5:6] + [5.0, 0.0, 0.0], via.position[6:9]]))
+    cases.append(far)  # out of reach at its sixth point
+    noisy = via_points(via.position + rng.normal(0.0, 1e-4, via.position.shape), tangent=via.tangent)
+    cases.append(noisy)
+    if name == "ur5":
+        cases += [wrist_crossing(m), via_points(line_path([0.0, 0.0, 0.0], [1.5, 0.0, 0.0], 30))]
+    for case in cases:
+        full, pos = _outcome(m, case), _outcome(m, case, rates=False)
+        if isinstance(full, tuple):
+            assert pos == full
+        else:
+            assert not isinstance(pos, tuple)
+            np.testing.assert_array_equal(pos.q, full.q)
+            if not np.isnan(pos.dq_ds).all():  # a step the jump check looks at: the full solve ran
+                assert m.kin.never_singular is False and ik.consistency.may_jump(full.q)
+                np.testing.assert_array_equal(pos.dq_ds, full.dq_ds)
+            else:
+                assert np.isnan(pos.sigma_min).all()
+
+
+def test_positions_only_checks_a_jump_by_the_full_solve(monkeypatch):
+    """Wherever the jump check could fire, the full solve runs: on the wrist crossing it is what
+    refuses the path, whichever block the crossing falls in."""
+    m = ik.load_machine("ur5")
+    calls = []
+    solve = ik.Machine.solve
+
+    def counted(self, via, seed=None, **kw):
+        calls.append(kw.get("rates", True))
+        return solve(self, via, seed, **kw)
+
+    monkeypatch.setattr(ik.Machine, "solve", counted)
+    for block in (7, 65536):
+        monkeypatch.setattr(ik.machine, "BLOCK", block)
+        calls.clear()
+        with pytest.raises(ik.IKError) as full:
+            m.solve(wrist_crossing(m))
+        with pytest.raises(ik.IKError) as pos:
+            m.solve(wrist_crossing(m), rates=False)
+        assert str(pos.value) == str(full.value) and pos.value.line == full.value.line
+        assert calls == [True, False, True]
+
+
+@pytest.mark.parametrize("name", ["ur5", "mill3"])
+def test_the_topp_bound_of_the_positions_only_path_is_the_same(name):
+    m = ik.load_machine(name)
+    via = _raster(240)
+    assert topp_bound(m.solve(via, rates=False), m.limits) == topp_bound(m.solve(via), m.limits)
