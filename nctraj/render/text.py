@@ -10,9 +10,11 @@ from __future__ import annotations
 import json
 import math
 import re
+from itertools import chain, repeat
 
 import numpy as np
 
+from gcode.kinds import KIND_NAMES
 from verify.report import QUANTITIES, Report, Violation
 
 UNITS = {"position": "", "velocity": "/s", "acceleration": "/s²", "jerk": "/s³", "torque": ""}
@@ -63,6 +65,81 @@ class _LineRows:
             for row in rows:
                 row["text"] = source_line(self.source_lines, row["line"], raw=True)
             yield rows
+
+    def encoded_chunks(self):
+        """Per chunk the text of ``",\n".join("    " + _encode(row) for row in rows)``, made by column:
+        each column's values written at once (ints by int.__repr__ and floats by _floats, as the json
+        encoder writes them; strings by its own escaping), then the rows joined with the keys between.
+        Rows of another shape than the one this knows (a column added to LineChecks) are encoded
+        row by row."""
+        if not len(self) or list(self._first_row()) != _ROW_KEYS:
+            for rows in self.chunks():
+                yield ",\n".join("    " + _encode(row) for row in rows)
+            return
+        c, lines = self.checks, self.source_lines or []
+        source = np.empty(len(lines) + 1, dtype=object)  # source[k]: line k's text as JSON ("" for no line)
+        source[0] = '""'
+        source[1:] = [_string(text.strip()) for text in lines]
+        for i in range(0, len(self), ROW_CHUNK):
+            part = slice(i, i + ROW_CHUNK)
+            line = c.line[part].astype(int)
+            columns = [list(map(int.__repr__, line.tolist())), [_KINDS[k] for k in c.kind[part].tolist()]]
+            columns += [_floats(getattr(c, name)[part]) for name in _FLOAT_KEYS]
+            columns.append(list(map(int.__repr__, c.tool[part].astype(int).tolist())))
+            columns.append(source[np.where((line >= 1) & (line <= len(lines)), line, 0)].tolist())
+            n = len(columns[0])
+            parts = []
+            for sep, column in zip(_ROW_SEPARATORS, columns):
+                parts += [repeat(sep, n), column]
+            parts.append(repeat("},\n    {", n))
+            yield "    {" + "".join(chain.from_iterable(zip(*parts)))[:-len(",\n    {")]
+
+    def _first_row(self) -> dict:
+        c = self.checks
+        first = type(c)(**{f: None if getattr(c, f) is None else getattr(c, f)[:1] for f in c.__dataclass_fields__})
+        return {**first.to_list()[0], "text": ""}
+
+
+_FLOAT_KEYS = ["feed", "time", "time_below_feed", "speed_max", "speed_mean", "deviation", "tolerance"]
+#: The keys of a per-line row (LineChecks.to_list and its text), in order, and what precedes each
+#: value in the row's JSON.
+_ROW_KEYS = ["line", "kind", *_FLOAT_KEYS, "tool", "text"]
+_ROW_SEPARATORS = [("" if n == 0 else ", ") + json.dumps(k) + ": " for n, k in enumerate(_ROW_KEYS)]
+_string = json.encoder.encode_basestring_ascii  # what json.JSONEncoder (ensure_ascii) escapes strings with
+_KINDS = [_string(k) for k in KIND_NAMES]
+
+
+def _floats(x: np.ndarray) -> list[str]:
+    """``x`` as the json encoder writes its values: float.__repr__ (the shortest text that reads back
+    to the same double), with null for what is not finite (LineChecks.to_list makes those None).
+
+    msgspec writes the same shortest digits (Ryu: Adams 2018; CPython's repr: Gay's dtoa; both
+    correctly rounded, ties to even) many times faster: in repr's own layout where repr writes fixed
+    notation (1e-4 <= |x| < 1e16, and zeros), and null for nan and inf. Its exponential notation
+    (``1.5e-7``, ``1e16``) becomes repr's (``1.5e-07``, ``1e+16``: always a sign, at least two
+    digits; CPython's ``format_float_short``); where repr writes ``1.5e-05`` msgspec writes fixed
+    notation, ``0.000015``: repr itself writes those, once per distinct double."""
+    import msgspec
+
+    x = np.asarray(x, float)
+    if not x.size:
+        return []
+    a = np.abs(x)
+    text = msgspec.json.encode(x.tolist())[1:-1].decode() + ","
+    if (a >= 1e16).any():  # (e only in exponents: "null" has none)
+        text = text.replace("e", "e+").replace("e+-", "e-")
+    if ((a < 1e-5) & (a > 0)).any():
+        for d in "6789":  # (msgspec's exponents below 1e-5: -6 on)
+            text = text.replace(f"e-{d},", f"e-0{d},")
+    out = text[:-1].split(",")
+    decade = (a >= 1e-5) & (a < 1e-4)
+    if decade.any():
+        at = np.flatnonzero(decade)
+        values, which = np.unique(x[at], return_inverse=True)  # (no -0.0 or nan among them)
+        texts = list(map(float.__repr__, values.tolist()))
+        for i, k in zip(at.tolist(), which.ravel().tolist()):
+            out[i] = texts[k]
+    return out
 
 
 def report_dict(report: Report, source_lines: list[str] | None = None, extra: dict | None = None,
@@ -135,8 +212,8 @@ def _pieces(doc: dict):
                 yield "[]"
                 continue
             yield "[\n"
-            for c, rows in enumerate(v.chunks()):
-                yield ("" if c == 0 else ",\n") + ",\n".join("    " + _encode(row) for row in rows)
+            for c, rows in enumerate(v.encoded_chunks()):
+                yield ("" if c == 0 else ",\n") + rows
             yield "\n  ]"
         elif isinstance(v, list) and v and all(isinstance(row, dict) for row in v):
             yield "[\n" + ",\n".join("    " + _encode(row) for row in v) + "\n  ]"
