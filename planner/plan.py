@@ -22,12 +22,12 @@ import numpy as np
 
 from gcode.errors import InputError
 from ik.jointpath import JointLimits, JointPath
+from planner.compose import KNOT_GAP, Composer, thin_knots  # noqa: F401 (KNOT_GAP, thin_knots: re-exported)
 from planner.guard import DurationError, check_duration
-from planner.hermite import hermite
 from planner.lookahead import UnitBounds, interval_bounds, junction_speeds, planning_units, unit_bounds
 from planner.path_spline import PathSpline, path_positions, path_spline, position_and_slope  # noqa: F401 (path_positions: re-exported)
 from planner.poly import quadratic_peak
-from planner.timing import TimingError, arrival_times, timing_law
+from planner.timing import TimingError, timing_law
 from planner.trajectory import Trajectory
 
 METHODS = ("double-s", "ruckig", "lfpb", "cubic", "quintic", "toppra")
@@ -47,9 +47,9 @@ REPAIR_ROUNDS = 10
 #: quintics' departure from q(s(t)) between knots (a few % of jerk at phase switches).
 ACCEL_MARGIN = 0.98
 JERK_MARGIN = 0.9
-#: Knots of the joint trajectory are at least this far apart (s), stops excepted: on a much
-#: shorter quintic the rounding of its end states alone can exceed the jerk limit.
-KNOT_GAP = 5e-5
+#: Repair rounds take over the pieces a repair left unchanged (planner.compose.Composer);
+#: False composes every round afresh (the same trajectory, bit for bit).
+INCREMENTAL_REPAIR = True
 #: Planning units run across smooth row changes until about this much path (m) (see _joinable).
 UNIT_LENGTH = 5e-3
 #: Each repair lowers a bound a little more than the excess itself.
@@ -207,6 +207,10 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
         traj, times = toppra_plan(jp, limits)
         _guard(jp, limits, s, times, traj)
         return Plan(traj, times, row[edges[1:] - 1], via.line[edges[1:]], L, bounds, np.zeros(n_units + 1), repaired)
+    # each round's joint trajectory: the pieces whose inputs a repair left unchanged are taken
+    # over from the round before, bit for bit what composing them afresh gives (planner.compose)
+    composer = Composer(jp, sp, s, options.method, reuse=INCREMENTAL_REPAIR)
+    quantities = ("velocity", "acceleration") if options.method in JERK_FREE else ("velocity", "acceleration", "jerk")
     for _ in range(REPAIR_ROUNDS + 1):
         V, A, J = bounds.V * scale[0], bounds.A * scale[1], bounds.J * scale[2]
         limit = np.minimum(via.speed[edges], np.concatenate([[0.0], np.minimum(V[:-1], V[1:]), [0.0]]))
@@ -216,16 +220,15 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
             law = timing_law(L, v, V, A, J, s[edges[:-1]], profile)
         except TimingError as err:
             raise PlanError(f"cannot time this move: {err}", line=int(via.line[edges[err.unit + 1]])) from None
-        traj = times = None  # (the last round's pieces are not held while the next are made)
-        traj, times = _compose(jp, sp, s, law, options.method)
-        quantities = ("velocity", "acceleration") if options.method in JERK_FREE else ("velocity", "acceleration",
-                                                                                       "jerk")
-        over = _units_over(traj, limits, times, unit, quantities)
+        traj = times = None  # (the composer holds what the next round takes over)
+        traj, times = composer.compose(law)
+        over = _units_over(traj, composer.ratios(limits), times, unit, quantities)
         if over is None:
             break
         units, factors = over
         scale[:, units] *= factors
         repaired[units] = True
+    del composer
     _guard(jp, limits, s, times, traj)
     return Plan(traj, times, row[edges[1:] - 1], via.line[edges[1:]], L, bounds, v, repaired)
 
@@ -251,93 +254,13 @@ def _guard(jp: JointPath, limits: JointLimits, s: np.ndarray, times: np.ndarray,
         raise PlanError(str(err), line=err.line) from None
 
 
-def _compose(jp: JointPath, sp: PathSpline, s: np.ndarray, law: Trajectory, method: str):
-    """Joint states at via arrivals and phase switches of s(t), joined by quintics (or cubics)."""
-    via = jp.via
-    t_via = arrival_times(law, s)
-    t_via[0] = 0.0
-    stops = via.speed == 0
-    stops[[0, -1]] = True
-    knots_t = thin_knots(t_via, stops, KNOT_GAP)
-    if method != "cubic":
-        # phase switches of s(t) too, where they are not crowding a via knot
-        sw = law.breaks
-        k = np.clip(np.searchsorted(knots_t, sw), 1, knots_t.size - 1)
-        gap = np.minimum(np.abs(sw - knots_t[k - 1]), np.abs(knots_t[k] - sw))
-        sw = sw[gap >= KNOT_GAP]
-        sw = sw[np.concatenate([[True], np.diff(sw) >= KNOT_GAP])] if sw.size else sw
-        knots_t = np.union1d(knots_t, sw)
-    st, sd, sdd = (x[:, 0] for x in law.states(knots_t, (0, 1, 2)))
-    interval = np.clip(np.searchsorted(s, st, side="right") - 1, 0, sp.coeffs.shape[0] - 1)
-    q, d1, d2 = sp.evaluate(np.clip(st, s[0], s[-1]), interval, upto=2)
-    qd = d1 * sd[:, None]
-    qdd = d2 * (sd * sd)[:, None] + d1 * sdd[:, None]
-    line = via.line[np.clip(np.searchsorted(s, st, side="left"), 1, len(s) - 1)]
-    line[0] = via.line[0]
-    traj = hermite(knots_t, q, qd, None if method == "cubic" else qdd, jp.joint_names, line)
-    traj = _with_dwells(traj, t_via, via.dwell, jp.q)
-    return traj, t_via + np.concatenate([[0.0], np.cumsum(via.dwell[:-1])])
-
-
-def thin_knots(t: np.ndarray, stop: np.ndarray, gap: float) -> np.ndarray:
-    """Sorted knot times none closer than ``gap`` to the one before, stops always kept (a free
-    knot just before a stop gives way to it).  A quintic through states of the smooth q(s(t))
-    across a dropped knot still passes it within interpolation error; a piece a few
-    microseconds long would instead turn rounding noise into jerk."""
-    order = np.argsort(t, kind="stable")
-    t, stop = t[order], stop[order]
-    if np.all(np.diff(t) >= gap):  # nothing to thin (dense CAM output at speed): every knot stays
-        return t
-    kept, kept_stop = [t[0]], [bool(stop[0])]
-    for ti, si in zip(t[1:].tolist(), stop[1:].tolist()):
-        if ti - kept[-1] >= gap:
-            kept.append(ti)
-            kept_stop.append(si)
-        elif si and ti - kept[-1] > 1e-12:
-            if kept_stop[-1] or len(kept) == 1:
-                kept.append(ti)
-                kept_stop.append(True)
-            else:
-                kept[-1], kept_stop[-1] = ti, True
-    return np.asarray(kept)
-
-
-def _with_dwells(traj: Trajectory, t_via: np.ndarray, dwell: np.ndarray, q: np.ndarray) -> Trajectory:
-    """Insert a still piece of each dwell's duration at the via point it stops at."""
-    at = np.flatnonzero(dwell > 0)
-    if at.size == 0:
-        return traj
-    b, c, line = traj.breaks, traj.coeffs, traj.line
-    out_b, out_c, out_l = [b[:1]], [], []
-    shift, start = 0.0, 0
-    for i in at:
-        k = int(np.searchsorted(b, t_via[i] - 1e-12, side="left"))  # pieces before the stop
-        out_b.append(b[start + 1:k + 1] + shift)
-        out_c.append(c[start:k])
-        out_l.append(line[start:k])
-        hold = np.zeros((1, c.shape[1], c.shape[2]))
-        hold[0, 0] = q[i]
-        shift += dwell[i]
-        out_b.append(np.array([b[k] + shift]))
-        out_c.append(hold)
-        out_l.append(line[max(k - 1, 0):max(k - 1, 0) + 1] if k > 0 else line[:1])
-        start = k
-    out_b.append(b[start + 1:] + shift)
-    out_c.append(c[start:])
-    out_l.append(line[start:])
-    return Trajectory(np.concatenate(out_b), np.concatenate(out_c), traj.joint_names, np.concatenate(out_l))
-
-
-def _units_over(traj, limits, t_via, unit, quantities):
+def _units_over(traj, ratios, t_via, unit, quantities):
     """Units holding a piece whose peak of one of ``quantities`` is over its limit, with
-    the factors to lower their V, A, J (planner.poly: exact per piece, fast)."""
-    from planner.poly import piece_peaks
-
-    peaks = dict(zip(("velocity", "acceleration", "jerk"), piece_peaks(traj)))
-    bound = {"velocity": limits.velocity, "acceleration": limits.acceleration, "jerk": limits.jerk}
+    the factors to lower their V, A, J; ``ratios`` (3, P): each piece's largest peak / limit
+    of velocity, acceleration and jerk (planner.compose.Composer.ratios)."""
     over_pieces, factors = [], []
     for q in quantities:
-        ratio = (peaks[q] / bound[q]).max(axis=1)
+        ratio = ratios[("velocity", "acceleration", "jerk").index(q)]
         bad = np.flatnonzero(ratio > 1 + 1e-6)
         if bad.size == 0:
             continue

@@ -132,11 +132,16 @@ PEAK_CHUNK = 32_768
 def piece_peaks(traj: "Trajectory") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(P, n) peak |velocity|, |acceleration|, |jerk| of each piece (PEAK_CHUNK pieces at a time:
     each piece's peaks are its own)."""
-    P, n = traj.coeffs.shape[0], traj.coeffs.shape[2]
-    h = np.diff(traj.breaks)[:, None]
+    return coefficient_peaks(traj.coeffs, np.diff(traj.breaks)[:, None])
+
+
+def coefficient_peaks(c: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """piece_peaks of pieces with coefficients c (P, K, n) and durations h (P, 1), any
+    selection of a trajectory's pieces: the same numbers as for the whole."""
+    P, n = c.shape[0], c.shape[2]
     out = tuple(np.empty((P, n)) for _ in range(3))
     for i in range(0, P, PEAK_CHUNK):
-        for o, x in zip(out, _piece_peaks(traj.coeffs[i:i + PEAK_CHUNK], h[i:i + PEAK_CHUNK])):
+        for o, x in zip(out, _piece_peaks(c[i:i + PEAK_CHUNK], h[i:i + PEAK_CHUNK])):
             o[i:i + PEAK_CHUNK] = x
     return out
 
