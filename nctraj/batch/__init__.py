@@ -18,6 +18,7 @@ every pair of the batch (:mod:`nctraj.batch.index`).  The engines are in
 """
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -100,17 +101,26 @@ def run_batch(tasks: list[Task], out: Path, engine, *, force: bool = False,
     version = code_version()
     rows: dict[str, dict] = {}
     result = BatchResult([], len(tasks))
+    position = {t.key: i for i, t in enumerate(tasks)}
+    done: list[int] = []  # the task positions of result.rows, sorted
 
     def record(task: Task, rec: dict, reused: bool) -> None:
-        """Index one stored pair, count it, and report it (rows in task order)."""
-        rows[task.key] = index_row(rec, store.links(task.key, rec["files"]), reused=reused)
+        """Index one stored pair, count it, and report it (rows in task order: each row goes in
+        at its place, so a batch of N pairs costs N insertions, not N rebuilds of the list)."""
+        row = rows[task.key] = index_row(rec, store.links(task.key, rec["files"]), reused=reused)
         if reused:
             result.reused += 1
         else:
             result.computed += 1
-        result.rows = [rows[k.key] for k in tasks if k.key in rows]
+        p = position[task.key]
+        at = bisect.bisect_left(done, p)
+        if at < len(done) and done[at] == p:
+            result.rows[at] = row
+        else:
+            done.insert(at, p)
+            result.rows.insert(at, row)
         if on_row:
-            on_row(rows[task.key], result)
+            on_row(row, result)
 
     todo = []
     for t in tasks:

@@ -202,3 +202,29 @@ def test_a_gone_processs_machine_folder_is_removed_by_the_next_load(tmp_path, pr
     assert not dead.exists() and live.exists()
     mine = list(tmp_path.glob(f"{tasks_mod.MACHINE_FOLDER}{os.getpid()}-*"))
     assert len(mine) == 1 and list(mine[0].rglob("*.toml"))
+
+
+class _Reversed:
+    """An engine answering its tasks last first (as a pool may), with LocalEngine's outcomes."""
+
+    def __init__(self):
+        self.inner = LocalEngine(jobs=1)
+        self.timeout = None
+
+    def run(self, todo):
+        return reversed(list(self.inner.run(todo)))
+
+
+def test_rows_stay_in_the_batchs_order_whatever_order_pairs_finish_in(tmp_path, programs):
+    paths = [programs(f"p{i}.nc", tiny(5 + i)) for i in range(5)]
+    tasks = make_tasks(paths, ["mill3"], FAST)
+    out = tmp_path / "out"
+    run_batch(tasks[1:4:2], out, LocalEngine(jobs=1))  # tasks 1 and 3 stored: reused below
+    seen = []
+    result = run_batch(tasks, out, _Reversed(), on_row=lambda r, res: seen.append([x["key"] for x in res.rows]))
+    order = [t.key for t in tasks]
+    # reused 1, 3 first; then computed 4, 2, 0: each time the rows so far, in the batch's order
+    assert seen == [[order[1]], [order[1], order[3]], [order[1], order[3], order[4]],
+                    [order[1], order[2], order[3], order[4]], order]
+    assert [r["key"] for r in result.rows] == order
+    assert [r["key"] for r in json.loads((out / "index.json").read_text())["rows"]] == order
