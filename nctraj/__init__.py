@@ -129,15 +129,12 @@ def verify_file(trajectory, machine, *, program=None, dialect: str = "linuxcnc",
     ``machine``'s limits and, with its ``program``, the feed, path and rapids: a ``verify.Report``.
     ``tool_table``: for the program, as :func:`compile` takes it."""
     from gcode.errors import InputError as Error
-    from nctraj.io.formats import as_trajectory, read_trajectory_file
+    from nctraj.io.formats import as_trajectory
     from verify import check_limits, check_program, joint_limits, machine_torque
-    from verify.samples import Samples, unwrap_turns
 
     m = load_machine(machine)
     names = m.joint_names_with_spindle()       # (the axes, and the spindle when the machine has one)
-    data = read_columns(read_trajectory_file, trajectory, m)
-    if isinstance(data, Samples):              # a continuous joint recorded within one turn: whole turns
-        data = unwrap_turns(data, m.kin.continuous)
+    data = read_recording(trajectory, m)
     if len(data.joint_names) not in (len(m.joint_names), len(names)):
         spindle = f" and the spindle {names[-1]}" if len(names) > len(m.joint_names) else ""
         raise Error(f"{len(data.joint_names)} joints, machine {m.name} has {len(m.joint_names)} "
@@ -167,14 +164,28 @@ def simulate(reference, machine="ur5", *, controller: str = "computed-torque", r
 
     m = load_machine(machine)
     if isinstance(reference, (str, os.PathLike)):
-        from nctraj.io.formats import read_trajectory
+        from nctraj.io.formats import as_trajectory
 
-        reference = read_trajectory(reference, m.joint_names)
+        reference = as_trajectory(read_recording(reference, m))
     traj = axes_only(reference if isinstance(reference, Trajectory) else reference.trajectory, m)
     plant = Plant.from_machine(m, payload=payload_error)
     model, tool = m.dynamics()
     ctrl = make_controller(controller, model, tool, traj.evaluate(traj.start_time)[0], **gains)
     return _simulate(plant, ctrl, traj, rate or m.servo_rate, duration=traj.duration + settle, integrator=integrator)
+
+
+def read_recording(path, machine):
+    """A trajectory file of ``machine``'s axes (or its axes and its spindle), as
+    nctraj.io.formats.read_trajectory_file reads it, with its continuous joints' whole turns
+    restored where it was recorded within one turn (verify.samples.unwrap_turns): what verify
+    checks, its page plots, simulate tracks and view shows is the same motion."""
+    from nctraj.io.formats import read_trajectory_file
+    from verify.samples import Samples, unwrap_turns
+
+    data = read_columns(read_trajectory_file, path, machine)
+    if isinstance(data, Samples):              # (a trajectory of this tool's own is already continuous)
+        data = unwrap_turns(data, machine.kin.continuous)
+    return data
 
 
 def read_columns(read, path, machine):

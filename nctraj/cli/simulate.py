@@ -33,13 +33,13 @@ def load_reference(source: str, machine, dialect: str, tool_table=None, parse_op
 
     import nctraj
 
-    from nctraj.io.formats import FORMATS, read_trajectory
+    from nctraj.io.formats import FORMATS, as_trajectory
 
     if Path(source).is_dir() or Path(source).suffix.lower().lstrip(".") in FORMATS:
 
         from nctraj.io.trajectory import TrajectoryFileError
 
-        traj = nctraj.axes_only(nctraj.read_columns(read_trajectory, source, machine), machine)
+        traj = nctraj.axes_only(as_trajectory(nctraj.read_recording(source, machine)), machine)
         if traj.n_joints != len(machine.joint_names):
             raise TrajectoryFileError(f"{source}: {traj.n_joints} joints, machine {machine.name} has "
                                       f"{len(machine.joint_names)} ({', '.join(machine.joint_names)})")

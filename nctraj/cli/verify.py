@@ -47,7 +47,7 @@ def command(trajectory, machine, program, dialect, parse_options, stock_path, re
     Exit code 0 when every limit holds, 1 when one is violated or the file is bad.
     """
     import nctraj
-    from nctraj.io.formats import read_trajectory
+    from nctraj.io.formats import as_trajectory
     from nctraj.render.text import render_text
 
     if stock_path and not program:
@@ -61,7 +61,7 @@ def command(trajectory, machine, program, dialect, parse_options, stock_path, re
                         **parse_options) if program else None
     report = nctraj.verify_file(trajectory, m, program=prog, stock=stock_path)
     lines = prog.source_lines if prog is not None else None
-    traj = nctraj.read_columns(read_trajectory, trajectory, m) if html_path else None
+    traj = as_trajectory(nctraj.read_recording(trajectory, m)) if html_path else None
     header = [("trajectory", str(trajectory)), ("machine", m.name)] + ([("program", str(program))] if program else [])
     write_outputs(report, traj, m, lines, header, report_path, html_path,
                   {"trajectory": str(trajectory), "machine": m.name, "program": program})

@@ -47,7 +47,7 @@ def command(source, machine, report_path, program_path, dialect, color_by, stock
     The server listens on 127.0.0.1 (the port is printed); Ctrl-C stops it.
     """
     import nctraj
-    from nctraj.io.formats import FORMATS, read_trajectory
+    from nctraj.io.formats import FORMATS, as_trajectory
     from nctraj.render.scene import build_scene
 
     m = machine
@@ -55,7 +55,7 @@ def command(source, machine, report_path, program_path, dialect, color_by, stock
     is_trajectory = src.is_dir() or src.suffix.lower().lstrip(".") in FORMATS
     violations, slowdowns, program = (), (), None
     if is_trajectory:
-        traj = read_trajectory(src, m.joint_names)
+        traj = nctraj.axes_only(as_trajectory(nctraj.read_recording(src, m)), m)
         if program_path:
             program = nctraj.parse(Path(program_path), dialect=dialect)
     else:

@@ -180,10 +180,9 @@ def test_simulated_servo_tracks_past_a_turn(circle):
     assert res.q[:, 0].min() < -2 * np.pi
 
 
-def test_a_recording_that_wraps_a_continuous_joint_verifies(tmp_path, circle):
-    """A recording of positions alone (t, q, line) in which a driver published the continuous joints
-    within (-pi, pi] (as ROS joint states may): the verifier takes each wrap for the same pose,
-    so the run checks clean, limits and program; the same wrap on a bounded joint is flagged."""
+def _wrapped_recording(tmp_path, circle):
+    """The circle written at 250 Hz as positions alone (t, q, line), and the same with the
+    continuous joints wrapped into (-pi, pi] as a driver may publish them: (header, rows, wrapped)."""
     from nctraj.io.formats import write_output
 
     m = ik.load_machine(TURN6)
@@ -192,15 +191,28 @@ def test_a_recording_that_wraps_a_continuous_joint_verifies(tmp_path, circle):
     header = path.read_text().splitlines()[0].split(",")
     keep = [i for i, h in enumerate(header) if h == "t" or h.startswith("q_") or h == "line"]
     header, rows = [header[i] for i in keep], np.loadtxt(path, delimiter=",", skiprows=1)[:, keep]
-    pan, wrist, elbow = (header.index(f"q_{n}") for n in ("shoulder_pan_joint", "wrist_3_joint", "elbow_joint"))
+    pan, wrist = (header.index(f"q_{n}") for n in ("shoulder_pan_joint", "wrist_3_joint"))
     wrapped = rows.copy()
     wrapped[:, [pan, wrist]] = np.angle(np.exp(1j * rows[:, [pan, wrist]]))  # into (-pi, pi]
     assert np.abs(np.diff(wrapped[:, pan])).max() > 6  # the recording jumps a turn, more than once
+    return header, rows, wrapped
+
+
+def _save(path, header, values):
+    np.savetxt(path, values, delimiter=",", header=",".join(header), comments="", fmt="%.12g")
+    return path
+
+
+def test_a_recording_that_wraps_a_continuous_joint_verifies(tmp_path, circle):
+    """A recording of positions alone (t, q, line) in which a driver published the continuous joints
+    within (-pi, pi] (as ROS joint states may): the verifier takes each wrap for the same pose,
+    so the run checks clean, limits and program; the same wrap on a bounded joint is flagged."""
+    header, rows, wrapped = _wrapped_recording(tmp_path, circle)
+    elbow = header.index("q_elbow_joint")
     rec = tmp_path / "recorded.csv"
 
     def verify(values, **kw):
-        np.savetxt(rec, values, delimiter=",", header=",".join(header), comments="", fmt="%.12g")
-        return nctraj.verify_file(rec, TURN6, **kw)
+        return nctraj.verify_file(_save(rec, header, values), TURN6, **kw)
 
     assert not verify(rows).violations                       # (positions alone check clean)
     report = verify(wrapped, program=CIRCLE)
@@ -208,6 +220,27 @@ def test_a_recording_that_wraps_a_continuous_joint_verifies(tmp_path, circle):
     wrapped[len(rows) // 2:, elbow] -= 2 * np.pi            # a bounded joint "wrapped": a real jump
     bad = {v.quantity for v in verify(wrapped).violations if v.joint == "elbow_joint"}
     assert {"position", "velocity"} <= bad
+
+
+def test_a_wrapped_recording_is_simulated_and_plotted_as_the_motion_it_is(tmp_path, circle):
+    """simulate and verify --html read the wrapped recording as verify checks it, whole turns
+    restored: the servo tracks the continuous motion (a wrap read as a 2 pi step in one sample
+    would ask ~1500 rad/s of the base), and the page plots the same angles as the clean recording's."""
+    from nctraj.cli import main
+
+    header, rows, wrapped = _wrapped_recording(tmp_path, circle)
+    clean, rec = _save(tmp_path / "clean.csv", header, rows), _save(tmp_path / "wrapped.csv", header, wrapped)
+    res = nctraj.simulate(rec, TURN6)
+    assert res.diverged_at is None
+    assert np.abs(res.q - res.q_ref).max() < 1e-3 and res.q_ref[:, 0].min() < -2 * np.pi
+    np.testing.assert_allclose(res.q_ref, nctraj.simulate(clean, TURN6).q_ref, atol=1e-9)
+    pages = []
+    for src in (clean, rec):
+        page = tmp_path / f"{src.stem}.html"
+        r = CliRunner().invoke(main, ["verify", str(src), "--machine", str(TURN6), "--html", str(page), "-q"])
+        assert r.exit_code == 0, r.output
+        pages.append(page.read_text().replace(src.name, "recording"))
+    assert pages[0] == pages[1]
 
 
 def test_a_continuous_spindle_joint_is_the_same_spindle(tmp_path):
