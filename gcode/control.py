@@ -18,6 +18,8 @@ CLOSERS = {"sub": "endsub", "if": "endif", "while": "endwhile", "do": "while", "
 #: LinuxCNC's INTERP_SUB_ROUTINE_LEVELS is 10 and counts the main program: enter_context refuses
 #: a call that would make the call level reach 10, so at most 9 calls are nested (interp_o_word.cc).
 SUB_ROUTINE_LEVELS = 10
+#: M codes that end the program (M2, M30; LinuxCNC's M60 only pauses it).
+PROGRAM_ENDS = (2, 30)
 MAX_CALL_DEPTH = SUB_ROUTINE_LEVELS - 1
 
 
@@ -44,6 +46,7 @@ class ControlFlow:
         self.subs: dict[str, Structure] = {}
         self.programs: dict[str, list[int]] = {}
         self.loops: list[Structure] = []
+        self.endless: dict[int, bool] = {}     # while/do start -> nothing in it can leave it
         self.add_region(owords)
 
     def add_region(self, owords: dict[int, OWord]) -> None:
@@ -198,10 +201,14 @@ class ControlRunner:
         if kw == "while":
             if s.keyword == "do":                   # the closing while of a do loop
                 if evaluate(o.args[0], P) != 0:
+                    self._check_leavable(flow, s, o)
                     self._loop_tick(pc, frames)
                     return s.start + 1
                 return pc + 1
-            return pc + 1 if evaluate(o.args[0], P) != 0 else s.end + 1
+            if evaluate(o.args[0], P) == 0:
+                return s.end + 1
+            self._check_leavable(flow, s, o)
+            return pc + 1
         if kw == "endwhile":
             self._loop_tick(pc, frames)
             return s.start
@@ -230,6 +237,35 @@ class ControlRunner:
                 return s.start
             return s.end                           # do: its closing while; repeat: endrepeat
         raise LineError(f"unhandled O-word {kw}", o.col)
+
+    def _check_leavable(self, flow: ControlFlow, s: Structure, o) -> None:
+        """LineError when the while/do loop ``s`` about to run again can never end: its condition
+        is a constant (no parameter in it: ``o100 while [1]``) that holds, and nothing inside it
+        leaves it (no break, return, call, M2/M30 program end or M98/M99 jump, no %).  LinuxCNC
+        would run it until the operator stops the machine; a trajectory of it has no end, and
+        running it to the motion budget would take minutes to say so."""
+        if not isinstance(o.args[0], float):
+            return
+        endless = flow.endless.get(s.start)
+        if endless is None:
+            endless = flow.endless[s.start] = not any(self._may_leave(self.block(i), flow.of.get(i), s)
+                                                      for i in range(s.start + 1, s.end))
+        if endless:
+            raise LineError(f"o{s.label} {s.keyword} is an endless loop: its condition is the constant "
+                            f"{o.args[0]:g} and nothing inside it leaves it (no break, return, call or M2/M30); "
+                            "a program that never ends has no trajectory", o.col)
+
+    @staticmethod
+    def _may_leave(b, owner: Structure | None, loop: Structure) -> bool:
+        """Whether block ``b`` inside ``loop`` may leave it or end the program (``owner``: the
+        structure its O-word belongs to; the break of a loop nested inside ``loop`` stays in it)."""
+        if b.percent or b.fanuc:
+            return True
+        if b.oword is not None:
+            kw = b.oword.keyword
+            if kw in ("return", "call", "endsub") or (kw == "break" and (owner is None or owner.start <= loop.start)):
+                return True
+        return any(not isinstance(v, float) or round(v) in PROGRAM_ENDS for v, _ in b.m)
 
     def _branch(self, flow, s, pc: int, cond: float) -> int:
         if cond != 0:

@@ -58,6 +58,30 @@ def test_return_value(run):
 def test_recursion_depth_and_endless_loops_are_reported():
     assert "deeper than" in error_of("o9 sub", "o9 call", "o9 endsub", "o9 call").message
     assert "endless loop" in error_of("o1 while [1]", "o1 endwhile", max_blocks=500).message
+    # a condition that reads a parameter is not known to hold forever: the block budget stops it
+    assert "endless loop" in error_of("#1 = 1", "o1 while [#1]", "o1 endwhile", max_blocks=500).message
+
+
+@pytest.mark.parametrize("lines, line", [
+    (("o1 while [1]", "G1 X1 F100", "G1 X0", "o1 endwhile"), 1),
+    (("G0 X0", "o1 do", "G1 X1 F100", "o2 if [1]", "G1 X0", "o2 endif", "o1 while [2]", "M2"), 7),
+    (("o1 while [1]", "o2 while [1]", "o2 break", "o2 endwhile", "o1 endwhile"), 1),  # o2's break leaves o2 only
+])
+def test_a_constant_loop_nothing_leaves_is_refused_at_once(lines, line):
+    """Not after the motion budget (10 M segments, minutes of interpreting): at its first pass."""
+    e = error_of(*lines)
+    assert e.line == line and "endless loop" in e.message and "constant" in e.message
+
+
+def test_a_constant_loop_left_by_break_or_program_end_runs(run):
+    brk = ("#1 = 0", "o1 while [1]", "#1 = [#1 + 1]", "G0 X#1", "o2 if [#1 GE 3]", "o1 break", "o2 endif",
+           "o1 endwhile", "G0 X9")
+    assert xs(run, *brk) == [1, 2, 3, 9]
+    end = ("#1 = 0", "o1 do", "#1 = [#1 + 1]", "G0 X#1", "o2 if [#1 GE 2]", "M2", "o2 endif", "o1 while [1]")
+    assert xs(run, *end) == [1, 2]
+    sub = ("o9 sub", "#100 = [#100 + 1]", "o8 if [#100 GE 2]", "M30", "o8 endif", "o9 endsub",
+           "#100 = 0", "G0 X0", "o1 while [1]", "G91 G0 X1", "o9 call", "o1 endwhile")
+    assert xs(run, *sub) == [1, 2]  # (a call may end the program: not refused)
 
 
 @pytest.mark.parametrize("lines, line, text", [

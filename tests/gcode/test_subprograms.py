@@ -209,14 +209,15 @@ def test_m71_stops_the_autorestore():
 
 
 # ------------------------------------------------------------------------ budgets
+# (conditions read #1: a constant one nothing leaves is refused at once, test_control.py)
 @pytest.mark.parametrize("lines, line, what", [
-    (("G91", "o10 while [1]", "G1 X1 F100", "o10 endwhile"), 2, "o10 while loop"),
-    (("G91", "o3 do", "G0 X1", "o3 while [1]"), 2, "o3 do loop"),
+    (("G91", "o10 while [1 + #1 * 0]", "G1 X1 F100", "o10 endwhile"), 2, "o10 while loop"),
+    (("G91", "o3 do", "G0 X1", "o3 while [1 + #1 * 0]"), 2, "o3 do loop"),
     (("G91", "o4 repeat [1000000000]", "G0 X1", "o4 endrepeat"), 2, "o4 repeat loop"),
     (("G91", "M98 P1 L1000000000", "M2", "O1", "G0 X1", "M99"), 2, "M98 P1 L loop"),
     (("G91", "G0 X1", "M99"), 3, "M99 in the main program"),
-    (("o1 sub", "o2 while [1]", "G91 G0 X1", "o2 endwhile", "o1 endsub", "o1 call"), 2, "o2 while loop"),
-    (("o1 sub", "G91 G0 X1", "o1 endsub", "o5 while [1]", "o1 call", "o5 endwhile"), 4, "o5 while loop"),
+    (("o1 sub", "o2 while [1 + #1 * 0]", "G91 G0 X1", "o2 endwhile", "o1 endsub", "o1 call"), 2, "o2 while loop"),
+    (("o1 sub", "G91 G0 X1", "o1 endsub", "o5 while [1 + #1 * 0]", "o1 call", "o5 endwhile"), 4, "o5 while loop"),
 ])
 def test_motion_budget_names_the_loop(lines, line, what):
     e = error_of(*lines, max_segments=200)
@@ -224,7 +225,7 @@ def test_motion_budget_names_the_loop(lines, line, what):
 
 
 def test_loops_without_motion_and_recursion_stop():
-    e = error_of("G0 X1", "o1 while [1]", "#1 = [#1 + 1]", "o1 endwhile", max_idle_iterations=500)
+    e = error_of("G0 X1", "o1 while [1 + #1 * 0]", "#1 = [#1 + 1]", "o1 endwhile", max_idle_iterations=500)
     assert e.line == 2 and "500 times without any motion" in e.message
     e = error_of("o9 sub", "G91 G0 X1", "o9 call", "o9 endsub", "o9 call")
     assert e.line == 3 and "LinuxCNC's 10 levels" in e.message

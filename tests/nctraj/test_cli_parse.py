@@ -68,8 +68,11 @@ def test_parse_sub_path_and_max_segments(tmp_path):
     r = CliRunner().invoke(main, ["parse", str(prog)])
     assert r.exit_code == 1 and "p.nc:1:1: error: subroutine o<drill> is not defined" in r.output
     loop = tmp_path / "loop.nc"
-    loop.write_text("G91\no1 while [1]\nG0 X1\no1 endwhile\n")
+    loop.write_text("G91\no1 while [1 + #1 * 0]\nG0 X1\no1 endwhile\n")  # (not constant: see test_control)
     r = CliRunner().invoke(main, ["parse", str(loop), "--max-segments", "50"])
     assert r.exit_code == 1 and "loop.nc:2:1: error: o1 while loop made more than 50" in r.output
+    loop.write_text("G91\no1 while [1]\nG0 X1\no1 endwhile\n")  # constant, nothing leaves it: refused at once
+    r = CliRunner().invoke(main, ["parse", str(loop)])
+    assert r.exit_code == 1 and "loop.nc:2:1: error: o1 while is an endless loop" in r.output
     r = CliRunner().invoke(main, ["parse", str(loop), "--sub-path", str(tmp_path / "nope")])
     assert r.exit_code == 2
