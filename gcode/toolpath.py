@@ -24,6 +24,11 @@ SMOOTH_ANGLE = np.deg2rad(0.5)
 #: LADDER_BOW · Δκ · ℓ² (the peak of the quintic's end-curvature basis function).
 MAX_LADDER = 12
 LADDER_BOW = 0.0117
+#: Most via points one discretisation makes: every stage after it holds a few arrays per via
+#: point (a 1 M-line program's ~1.2 M via points peak near 1.75 GB), so a block asking for
+#: more (G2 ... P100000000, 1e8 turns; a robot move of kilometres in MAX_STEP steps) is an
+#: error naming its line, not an exhausted machine.
+MAX_VIA_POINTS = 5_000_000
 
 
 @dataclass(frozen=True)
@@ -222,6 +227,20 @@ def _ladder_depth(curvature_jump, step, chord_tol) -> np.ndarray:
     return np.clip(np.where(np.isfinite(depth), depth, 0), 0, MAX_LADDER).astype(np.int64)
 
 
+def _check_count(tp: Toolpath, points: np.ndarray) -> None:
+    """GCodeError at the line of the most via points when there are more than MAX_VIA_POINTS."""
+    total = int(points.sum()) + 1  # (and point 0, the start)
+    if total <= MAX_VIA_POINTS:
+        return
+    from .errors import GCodeError
+
+    row = int(np.argmax(points))
+    what = f"{KIND_NAMES[int(tp.kind[row])]} move"
+    raise GCodeError(f"the program needs {total:,} via points, more than the {MAX_VIA_POINTS:,} nctraj can "
+                     f"plan; this line's {what} alone needs {int(points[row]):,}: split the program or "
+                     "shorten the move", file=None, line=int(tp.line[row]))
+
+
 def _fractions(steps: np.ndarray, lead: np.ndarray, trail: np.ndarray):
     """(row, fraction) of every via point: uniform steps, plus geometric ladders of
     ``lead`` points after the start and ``trail`` points before the end of each row."""
@@ -280,6 +299,7 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
         jump = np.linalg.norm(k1[a] - k0[b], axis=1)
         trail[a] = _ladder_depth(jump, length[a] / steps[a], chord_tol)
         lead[b] = _ladder_depth(jump, length[b] / steps[b], chord_tol)
+    _check_count(tp, steps + lead + trail)
     seg, s = _fractions(steps, lead, trail)
     switch = None
     if tp.identity.any():  # the first move after a kinematics switch: a point at its start too,

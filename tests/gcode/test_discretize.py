@@ -55,3 +55,21 @@ def test_max_step_splits_long_lines():
     assert len(v) == 11
     np.testing.assert_allclose(np.diff(v.position[:, 0]), 0.001)
     assert list(v.line) == [1] * 11
+
+
+def test_more_via_points_than_the_budget_is_an_error_naming_the_line(monkeypatch):
+    """G2 ... P100000000 is refused before any array of its points is made: 1e8 turns of 10 mm
+    radius in chords within 10 µm are ceil(2π·1e8 / 2 acos(1 − 1e-3)) = 7,024,229,247 steps, with
+    the G1's one and point 0 7,024,229,249 via points.  At the budget itself it discretises."""
+    import nctraj
+    from gcode import toolpath
+
+    with pytest.raises(gcode.GCodeError, match=r"needs 7,024,229,249 via points, more than the 5,000,000") as e:
+        via("G21 G90 G17\nG1 X10 F600\nG2 X10 Y0 I-10 J0 P100000000\n")
+    assert e.value.line == 3 and e.value.file is None  # (the front door names the file)
+    with pytest.raises(nctraj.Error, match=r"^far\.nc:2:1: error: .*this line's linear move alone needs 500,000,000"):
+        nctraj.compile(nctraj.parse("G21 G90\nG1 X1000000000 F1000\nM2\n", name="far.nc"), "ur5", topp_bound=False)
+    monkeypatch.setattr(toolpath, "MAX_VIA_POINTS", 11)      # G1 X10 in 1 mm steps: point 0 and 10 more
+    assert len(via("G1 X10 F600\n", max_step=0.001)) == 11
+    with pytest.raises(gcode.GCodeError, match="needs 12 via points"):
+        via("G1 X10 F600\nG1 X10.5\n", max_step=0.001)
