@@ -370,22 +370,40 @@ class FrameKinematics:
         """Tip position x and velocity u walked from the frame back to the root: with x, u in
         the frame of joint i, in its parent's frame they are x' = R0 Rj x + p0 and
         u' = R0 Rj (u + q̇ a × x) (revolute; Rj turns about a, so it commutes with a ×),
-        x' = R0 (x + a q) + p0 and u' = R0 (u + a q̇) (prismatic)."""
+        x' = R0 (x + a q) + p0 and u' = R0 (u + a q̇) (prismatic).
+
+        A joint about a coordinate axis ±e_j (every joint of most URDFs) is turned row by row in
+        place (:func:`_turn_about_axis`): the same products and sums the general Rodrigues turn
+        makes, without its terms that are zero; an identity placement rotation and zero
+        placement offsets are skipped."""
         q, qd = self._model_rows(q), self._model_rows(qd)
         k = q.shape[1]
         x = np.repeat(self.frame_p, k, axis=1)
         u = np.zeros((3, k))
+        x_, u_ = np.empty((3, k)), np.empty((3, k))  # the matmul targets, swapped with x, u
+        tmp, tmp2 = np.empty(k), np.empty(k)
         for R0, p0, axis, revolute, iv in reversed(self.chain):
             a = axis[:, 0]
-            if revolute:
-                u = u + _cross(axis, x) * qd[iv]
-                c, s = np.cos(q[iv]), np.sin(q[iv])
-                x, u = _turn(a, c, s, x), _turn(a, c, s, u)
+            j, sign = _unit_axis(a)
+            if j < 0:  # a general axis: the Rodrigues turn of all three rows
+                if revolute:
+                    u = u + _cross(axis, x) * qd[iv]
+                    c, s = np.cos(q[iv]), np.sin(q[iv])
+                    x, u = _turn(a, c, s, x), _turn(a, c, s, u)
+                else:
+                    x = x + axis * q[iv]
+                    u = u + axis * qd[iv]
+            elif revolute:
+                _turn_about_axis(j, sign, q[iv], qd[iv], x, u, tmp, tmp2)
             else:
-                x = x + axis * q[iv]
-                u = u + axis * qd[iv]
-            x = R0 @ x + p0
-            u = R0 @ u
+                x[j] += q[iv] if sign > 0 else -q[iv]
+                u[j] += qd[iv] if sign > 0 else -qd[iv]
+            if not np.array_equal(R0, np.eye(3)):
+                np.matmul(R0, x, out=x_)
+                np.matmul(R0, u, out=u_)
+                x, x_, u, u_ = x_, x, u_, u
+            for i in np.flatnonzero(p0[:, 0]):
+                x[i] += p0[i, 0]
         return self.world_R @ x + self.world_p, self.world_R @ u
 
 
@@ -403,6 +421,49 @@ def _turn(a: np.ndarray, c: np.ndarray, s: np.ndarray, x: np.ndarray) -> np.ndar
     (Rodrigues: x c + (a × x) s + a (a·x)(1 - c))."""
     ax = a @ x
     return x * c + _cross(a[:, None], x) * s + a[:, None] * (ax * (1.0 - c))
+
+
+def _unit_axis(a: np.ndarray) -> tuple[int, float]:
+    """(j, sign) where a is exactly sign * e_j, else (-1, 0.0)."""
+    nonzero = np.flatnonzero(a)
+    if nonzero.size == 1 and abs(a[nonzero[0]]) == 1.0:
+        return int(nonzero[0]), float(a[nonzero[0]])
+    return -1, 0.0
+
+
+def _turn_about_axis(j: int, sign: float, q: np.ndarray, qd: np.ndarray, x: np.ndarray, u: np.ndarray,
+                     tmp: np.ndarray, tmp2: np.ndarray) -> None:
+    """u += q̇ a × x, then x and u turned by q about a = sign * e_j, in place (rows (3, k); tmp,
+    tmp2 (k,) scratch).  These are :func:`_cross` and :func:`_turn` with a's zero components
+    dropped: with (j, j1, j2) cyclic, a × x has rows j1: -sign x_j2, j2: sign x_j1, j: 0, and
+    a·x = sign x_j, so the turn is x_j1 c - sign x_j2 s, x_j2 c + sign x_j1 s, x_j c + x_j (1 - c);
+    the products by ±1 and the sums with the zero terms are exact, so every row is the same
+    number the general turn gives (up to the sign of a zero)."""
+    j1, j2 = (j + 1) % 3, (j + 2) % 3
+    np.multiply(x[j2], qd, out=tmp)
+    np.multiply(x[j1], qd, out=tmp2)
+    if sign > 0:
+        u[j1] -= tmp
+        u[j2] += tmp2
+    else:
+        u[j1] += tmp
+        u[j2] -= tmp2
+    c, s = np.cos(q), np.sin(q)
+    omc = 1.0 - c
+    for v in (x, u):
+        np.multiply(v[j2], s, out=tmp)
+        np.multiply(v[j1], s, out=tmp2)
+        v[j1] *= c
+        v[j2] *= c
+        if sign > 0:
+            v[j1] -= tmp
+            v[j2] += tmp2
+        else:
+            v[j1] += tmp
+            v[j2] -= tmp2
+        np.multiply(v[j], omc, out=tmp)
+        v[j] *= c
+        v[j] += tmp
 
 
 def _rotations(a: np.ndarray, angle: np.ndarray) -> np.ndarray:
