@@ -509,7 +509,8 @@ def _by_line(inv: np.ndarray, L: int):
 
     def peak(x):
         out = np.full(L, -np.inf)
-        np.maximum.at(out, inv, x)
+        # (cast first: np.maximum.at casting a bool column element by element is 25x slower)
+        np.maximum.at(out, inv, np.asarray(x, dtype=float))
         return out
 
     return total, peak
