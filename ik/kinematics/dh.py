@@ -38,7 +38,18 @@ def frame_matrix(frame) -> np.ndarray:
 
 
 def revolute_jacobian(chain) -> np.ndarray:
-    """(k, 6, n) geometric Jacobian at the last frame's origin: joint i turns about z of frame i-1."""
+    """(k, 6, n) geometric Jacobian at the last frame's origin: joint i turns about z of frame i-1
+    (its column z × (tip - o), z; the cross product written out as np.cross computes it, into
+    the Jacobian's own rows)."""
     tip = chain[-1][3]
-    cols = [np.concatenate([np.cross(z, tip - o, axis=0), z]) for _, _, z, o in chain[:-1]]  # (6, k) each
-    return np.stack(cols, axis=2).transpose(1, 0, 2)
+    n, k = len(chain) - 1, tip.shape[1]
+    J = np.empty((6, k, n))
+    d, tmp = np.empty((3, k)), np.empty(k)
+    for i, (_, _, z, o) in enumerate(chain[:-1]):
+        np.subtract(tip, o, out=d)
+        for row, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):  # z_a d_b - z_b d_a
+            np.multiply(z[a], d[b], out=J[row, :, i])
+            np.multiply(z[b], d[a], out=tmp)
+            J[row, :, i] -= tmp
+        J[3:, :, i] = z
+    return J.transpose(1, 0, 2)
