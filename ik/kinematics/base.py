@@ -78,12 +78,26 @@ class Kinematics:
         raise NotImplementedError
 
     def orientation(self, rotary: np.ndarray) -> np.ndarray:
-        """Tool orientation in the work frame for A, B, C (k, 3): Rz(C) Ry(B) Rx(A) R0 (fixed axes)."""
+        """Tool orientation in the work frame for A, B, C (k, 3): Rz(C) Ry(B) Rx(A) R0 (fixed axes).
+        (A program without rotary words has one row k times: it is computed once.)"""
+        if _one_row(rotary):
+            return np.repeat(self.orientation(rotary[:1]), len(rotary), axis=0)
         A, B, C = rotary.T
         return rot(2, C) @ rot(1, B) @ rot(0, A) @ self.spec.tool_orientation
 
     def angular_rate(self, rotary: np.ndarray, rate: np.ndarray) -> np.ndarray:
         """Angular velocity (k, 3) of ``orientation`` per unit path for d(A, B, C)/ds = ``rate``."""
+        if _one_row(rotary) and _one_row(rate):
+            return np.repeat(self.angular_rate(rotary[:1], rate[:1]), len(rotary), axis=0)
         A, B, C = rotary.T
         Rz, Rzy = rot(2, C), rot(2, C) @ rot(1, B)
         return (np.array([0.0, 0.0, 1.0]) * rate[:, 2:3] + Rz[:, :, 1] * rate[:, 1:2] + Rzy[:, :, 0] * rate[:, 0:1])
+
+
+def _one_row(x: np.ndarray) -> bool:
+    """Every row of x (k, m), k > 1, has the first row's bits (so a rowwise function of it has the
+    first row's result on every row)."""
+    if len(x) < 2:
+        return False
+    bits = np.ascontiguousarray(x, dtype=float).view(np.uint64)
+    return bool((bits == bits[:1]).all())

@@ -127,3 +127,25 @@ def test_the_topp_bound_of_the_positions_only_path_is_the_same(name):
     m = ik.load_machine(name)
     via = _raster(240)
     assert topp_bound(m.solve(via, rates=False), m.limits) == topp_bound(m.solve(via), m.limits)
+
+
+@pytest.mark.parametrize("name", ["ur5", "mill3", "scara"])
+@pytest.mark.parametrize("row", [[0.0, 0.0, 0.0], [-0.0, 0.0, -0.0], [0.3, -0.2, 1.1]])
+def test_orientation_of_one_repeated_row_is_the_rowwise_formula(name, row):
+    """A program without rotary words: the orientation and its rate are computed once for all
+    rows, and equal the formula on every row (zero signs too: -0.0 words turn rot's signs)."""
+    from ik.se3 import rot
+
+    m = ik.load_machine(name)
+    rng = np.random.default_rng(7)
+    for k in (2, 5, 3000):
+        words = np.tile(row, (k, 1))
+        for rate in (np.zeros((k, 3)), np.tile(rng.normal(size=3), (k, 1)), rng.normal(size=(k, 3))):
+            A, B, C = words.T
+            R0 = rot(2, C) @ rot(1, B) @ rot(0, A) @ m.spec.tool_orientation
+            Rz, Rzy = rot(2, C), rot(2, C) @ rot(1, B)
+            w0 = np.array([0.0, 0.0, 1.0]) * rate[:, 2:3] + Rz[:, :, 1] * rate[:, 1:2] + Rzy[:, :, 0] * rate[:, 0:1]
+            R, w = m.kin.orientation(words), m.kin.angular_rate(words, rate)
+            for got, want in ((R, R0), (w, w0)):
+                np.testing.assert_array_equal(got, want)
+                assert np.array_equal(np.signbit(got), np.signbit(want))
