@@ -262,11 +262,12 @@ class Machine:
         """IK, checks and joint rates of via points a..e-1 (PointError indices are global)."""
         try:
             q, T_f, J_f, T_work = self._reached(via, R, a, e, seed, jacobian=True)
-            V = np.concatenate([via.tangent[a:e], omega[a:e]], axis=1)
-            J, V, dx = task_rows(self._at_tcp(T_f, J_f), V, T_work, self.kin.task_rows, self.follows_tool_axis_only)
             # a unique, everywhere-regular IK cannot flip; elsewhere only a joint step beyond the
             # jump check's floor can be a flip, and only then are the predicted steps needed
             jumps = not self.kin.never_singular and may_jump(q)
+            V = np.concatenate([via.tangent[a:e], omega[a:e]], axis=1)
+            J, V, dx = task_rows(self._at_tcp(T_f, J_f), V, T_work, self.kin.task_rows, self.follows_tool_axis_only,
+                                 jumps)
             held = getattr(self.kin, "held", None)  # joints the task leaves still (ik.kinematics.urdf)
             if held is not None and held.any():
                 dq_ds = np.zeros((e - a, self.kin.n))
