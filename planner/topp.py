@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ik.jointpath import JointLimits, JointPath
+from planner import reachability
 from planner.path_spline import path_positions
 
 #: Stand-in bound (m/s) for rapids, whose speed only the joints limit.
@@ -98,6 +99,21 @@ def import_toppra():
     return toppra
 
 
+def _stretches(jp: JointPath):
+    """(first, last, via indices, path parameter from 0, feed with UNBOUNDED for none) of every
+    stop-to-stop stretch, via points closer than 1e-12 m to the one before dropped; stretches of
+    fewer than two points left out."""
+    s_all = path_positions(jp)
+    for first, last in stop_to_stop(jp):
+        s = _path_parameter(jp, first, last, s_all)
+        keep = np.concatenate([[True], np.diff(s) > 1e-12])
+        s, idx = s[keep], np.arange(first, last + 1)[keep]
+        if s.size < 2:
+            continue
+        feed = jp.via.feed[idx]
+        yield first, last, idx, s, np.where(np.isfinite(feed) & (feed > 0), feed, UNBOUNDED)
+
+
 def topp_pieces(jp: JointPath, limits: JointLimits, fallback: bool = False,
                 straight: bool = False) -> list[ToppPiece]:
     """toppra on every stop-to-stop stretch of ``jp``; where toppra fails on a stretch, raises
@@ -116,15 +132,7 @@ def topp_pieces(jp: JointPath, limits: JointLimits, fallback: bool = False,
     velocity = constraint.JointVelocityConstraint(vlim)
     acceleration = constraint.JointAccelerationConstraint(alim)
     pieces = []
-    s_all = path_positions(jp)
-    for first, last in stop_to_stop(jp):
-        s = _path_parameter(jp, first, last, s_all)
-        keep = np.concatenate([[True], np.diff(s) > 1e-12])
-        s, idx = s[keep], np.arange(first, last + 1)[keep]
-        if s.size < 2:
-            continue
-        feed = jp.via.feed[idx]
-        feed = np.where(np.isfinite(feed) & (feed > 0), feed, UNBOUNDED)
+    for first, last, idx, s, feed in _stretches(jp):
         if straight and s.size == 2:
             pieces.append(ToppPiece(first, last, None, _straight_time(jp.q[idx], s, feed, limits)))
             continue
@@ -213,10 +221,67 @@ def _feed_constraint(s: np.ndarray, feed: np.ndarray):
 
 
 def topp_bound(jp: JointPath, limits: JointLimits) -> float:
-    """Cycle time (s) of the velocity/acceleration time-optimal parametrisation plus the dwells (a
-    stretch toppra cannot parametrise counts as its length at its highest allowed speed: still a bound)."""
-    return float(sum(p.duration for p in topp_pieces(jp, limits, fallback=True, straight=True))
-                 + np.sum(jp.via.dwell))
+    """Cycle time (s) of the velocity/acceleration time-optimal parametrisation plus the dwells.
+
+    Each stop-to-stop stretch is what toppra finds on it (:func:`topp_pieces`: the same spline,
+    grid and constraints) computed by :mod:`planner.reachability`, all stretches at once; a
+    stretch of one via interval in closed form (:func:`_straight_time`); one with no
+    parametrisation on any grid of RETRIES counts as its length at its highest allowed speed
+    (:func:`_speed_bound`, still a bound)."""
+    times, todo = [], []
+    for first, last, idx, s, feed in _stretches(jp):
+        if s.size == 2:
+            times.append(_straight_time(jp.q[idx], s, feed, limits))
+        else:
+            todo.append((len(times), idx, s, feed))
+            times.append(None)
+    for scale, refined in RETRIES:
+        if not todo:
+            break
+        found = _reachability_times(jp, limits, todo, scale, refined)
+        for (k, *_), t in zip(todo, found):
+            if np.isfinite(t):
+                times[k] = float(t)
+        todo = [item for item, t in zip(todo, found) if not np.isfinite(t)]
+    for k, idx, s, feed in todo:
+        times[k] = _speed_bound(jp.q[idx], s, feed, limits.velocity)
+    return float(sum(times) + np.sum(jp.via.dwell))
+
+
+def _reachability_times(jp: JointPath, limits: JointLimits, todo, scale: float, refined: bool) -> np.ndarray:
+    """TOPP-RA (planner.reachability) on the stretches ``todo`` [(_, via indices, s, feed)], on the
+    path and grid toppra gets in :func:`topp_pieces`: the cubic spline through (q, s) over
+    u = s·scale (not-a-knot, natural on three points), the feed as a bound on x; nan where none."""
+    us, ps, grids, pieces, caps = [], [], [], [], []
+    offset = 0
+    for _, idx, s, feed in todo:
+        u = s * scale
+        grid = _grid(u, feed, scale) if refined else _uniform_grid(u, scale)
+        k = np.searchsorted(u, grid, side="right") - 1
+        pieces.append(offset + np.clip(k, 0, u.size - 2))
+        caps.append(feed[np.clip(np.searchsorted(u, grid, side="left"), 1, u.size - 1)])  # the move a point is on
+        us.append(u)
+        ps.append(np.column_stack([jp.q[idx], s]))
+        grids.append(grid)
+        offset += u.size
+    u, grid = np.concatenate(us), np.concatenate(grids)
+    ends = np.cumsum([g.size for g in us]) - 1
+    via_last = np.zeros(u.size, bool)
+    via_last[ends] = True
+    p = np.concatenate(ps)
+    m = reachability.spline_slopes(u, p, via_last, np.array([g.size <= 3 for g in us]))
+    q1, q2 = reachability.spline_derivatives(u, p, m, np.concatenate(pieces), grid)
+    feed = np.concatenate(caps)
+    rate = np.abs(q1[:, -1])
+    cap = np.divide(feed ** 2, rate ** 2, out=np.full(rate.shape, UNBOUNDED ** 2), where=rate > 0)
+    last = np.zeros(grid.size, bool)
+    last[np.cumsum([g.size for g in grids]) - 1] = True
+    vmax = np.append(limits.velocity, UNBOUNDED)
+    amax = np.append(limits.acceleration, UNBOUNDED)
+    st = reachability.stages(grid, last, q1, q2, vmax, amax, cap)
+    h = reachability.controllable(st)
+    x, feasible = reachability.forward(st, h)
+    return reachability.durations(st, x, feasible)
 
 
 def toppra_plan(jp: JointPath, limits: JointLimits, knot_rate: float = 200.0):

@@ -78,14 +78,12 @@ def test_a_one_interval_stretch_in_closed_form_is_what_toppra_finds(seed):
 
 
 def test_a_parametrisation_that_never_arrives_counts_as_a_failure(monkeypatch):
-    """toppra may hand back a trajectory of infinite duration (a zero speed inside the stretch):
-    that is no bound; the stretch counts at its top speed instead."""
-    import toppra.algorithm as algo
+    """A profile with a zero speed inside the stretch has an infinite duration: that is no bound;
+    the stretch counts at its top speed instead."""
+    import planner.reachability as reachability
 
-    class Never:
-        duration = float("inf")
-
-    monkeypatch.setattr(algo.TOPPRA, "compute_trajectory", lambda self, *a, **k: Never())
+    monkeypatch.setattr(reachability, "forward",
+                        lambda st, h, sequential=False: (np.zeros_like(h), np.ones(h.shape, bool)))
     jp = straight([0.02], [[0.04, 0, 0]])
     assert topp_bound(jp, LIMITS) == pytest.approx(0.04 / 0.02)
 
