@@ -1,6 +1,6 @@
 """Run a function in a forked process while this one goes on working.
 
-For CPU-bound stages that hold the GIL (toppra's per-grid-point Python loops),
+For CPU-bound stages that hold the GIL (the TOPP bounds, the limit checks),
 a thread would not overlap; a forked process inherits everything already
 imported and computed, so starting it costs milliseconds.  Off Linux (fork is
 missing on Windows and unsafe with macOS system libraries) or where the child

@@ -19,7 +19,7 @@ from planner.prepare.blend import blend_corners
 from planner.prepare.merge import merge_short_moves
 from planner.prepare.smooth import smooth_runs
 from planner.singular import near_table_singularity
-from planner.topp import import_toppra, topp_bound
+from planner.topp import topp_bound
 from planner.trajectory import Trajectory
 from planner.spindle_plan import check_spindle_motion, needs_spindle, plan_with_spindle
 from verify import (Report, check_kinematics, check_program, check_torque, checks_torque, joint_limits,
@@ -74,7 +74,7 @@ class Compiled:
 
     @property
     def topp_bound(self) -> float | None:
-        """s: the vel/acc time-optimal cycle along the same path, None when toppra gave none."""
+        """s: the vel/acc time-optimal cycle along the same path, None when there is none."""
         return self.report.topp_bound
 
 
@@ -146,8 +146,7 @@ def _tool_position(machine):
 
 
 def _start_topp_bound(jp: JointPath, limits) -> Background:
-    """The TOPP bound in a forked process (toppra imported before, see compile_program)."""
-    import_toppra()
+    """The TOPP bound in a forked process."""
     return Background(topp_bound, jp, limits)
 
 
@@ -201,8 +200,6 @@ def compile_program(program: gcode.Program, machine, options: CompileOptions = C
     # runs of short CAM moves: one smooth curve within the tolerance (the same object when none is)
     smoothed = smooth_runs(merged, machine.default_tolerance) if options.smooth else merged
     programmed = None  # the TOPP bound of the path as programmed, where smoothing changed it
-    if options.topp_bound:  # imported here once, before the first fork: the children inherit it
-        import_toppra()
     if options.topp_bound and smoothed is not merged:  # (the child blends its copy: this process frees it)
         programmed = Background(_programmed_bound, merged, machine, options, max_step, rerun=False)
     toolpath = _blend(smoothed, machine, options)
@@ -240,7 +237,7 @@ def compile_program(program: gcode.Program, machine, options: CompileOptions = C
         try:
             bound = topp.result()
         except ValueError:
-            bound = None  # toppra failed somewhere on the path: the report quotes no bound
+            bound = None  # the bound failed somewhere on the path: the report quotes no bound
     report = replace(report, topp_bound=bound)
     if options.topp_bound:
         report = replace(report, topp_programmed=bound if programmed is None else _bound_or_none(programmed))

@@ -67,7 +67,7 @@ def warm(tasks: Iterable[Task]) -> None:
 
     for t in {t.machine.digest: t for t in tasks}.values():
         t.machine.load()
-        if t.options.topp_bound:
+        if t.options.method == "toppra":  # the toppra method plans with toppra itself
             from planner.topp import import_toppra
 
             import_toppra()

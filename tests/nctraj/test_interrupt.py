@@ -48,8 +48,9 @@ def _interrupt(cmd, *, after_import: str, delay: float = 0.0, cwd=None):
 # worker: a Ctrl-C inside CPython's at-fork hooks was lost, the command ran on and exited 0) and
 # moments after.  (Before nctraj's first line runs, Python's own start-up answers a SIGINT: there
 # the process dies of it, or prints Python's traceback from site.py; about 20 ms of CPU.)
-MOMENTS = [("click", 0.0), ("numpy", 0.0), ("pinocchio", 0.0), ("toppra", 0.0), ("multiprocessing.popen_fork", 0.0),
-           ("multiprocessing.popen_fork", 0.005), ("multiprocessing.popen_fork", 0.02), ("click", 0.2), ("click", 1.0),
+MOMENTS = [("click", 0.0), ("numpy", 0.0), ("pinocchio", 0.0), ("planner.reachability", 0.0),
+           ("multiprocessing.popen_fork", 0.0), ("multiprocessing.popen_fork", 0.005),
+           ("multiprocessing.popen_fork", 0.02), ("click", 0.2), ("click", 1.0),
            # on an idle machine these fall after the command, in the interpreter's shutdown, where CPython
            # restores SIGINT's default: the process died of it (exit -2, no line); it now ends as it would
            ("click", 1.3), ("click", 1.6), ("click", 2.0)]
