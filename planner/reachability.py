@@ -174,22 +174,21 @@ def stages(grid: np.ndarray, last: np.ndarray, q1: np.ndarray, q2: np.ndarray, v
     sign = np.sign(a)
     aa, sb = np.abs(a), sign * b            # the row bounding u from above: aa u + sb x ≤ amax
     ok = aa != 0
+    # the bounds from single rows and from pairs of rows, each at least the smallest amax / |b| of
+    # its rows (a mediant): only points where one is below the cap so far (less a margin for
+    # rounding) can have such a bound below it
+    absb = np.abs(b)
     with np.errstate(divide="ignore", invalid="ignore"):
-        # rows without u: |b| x ≤ amax
-        flat = np.where(~ok & (b != 0), lim / np.abs(b), np.inf).min(axis=1)
-        # u's box against each row: (aa·1e8 + amax) / |b|
-        box = np.where(ok & (b != 0), (aa * VAR_MAX + lim) / np.abs(b), np.inf).min(axis=1)
-        # x_{i+1} ≥ 0 (K_{i+1}'s lower end) against the rows bounding u from above
-        cl = two_delta[:, None] * sb - aa
-        low = np.where(ok & (cl > 0), (two_delta[:, None] * lim) / cl, np.inf).min(axis=1)
-    cap = np.minimum(cap, np.minimum(flat, np.minimum(box, low)))
-    # pairs of rows: each pair's bound is at least min(amax_r / |sb_r|, amax_t / |sb_t|) (a mediant),
-    # so only points where some row's amax / |b| is below the cap so far (with a margin for
-    # rounding) can have a pair below it
-    with np.errstate(divide="ignore", invalid="ignore"):
-        curve = np.where(ok & (sb != 0), lim / np.abs(sb), np.inf).min(axis=1)
+        curve = np.where(absb != 0, lim / absb, np.inf).min(axis=1)
     near = np.flatnonzero(curve <= cap * (1 + 1e-9))
-    cap[near] = np.minimum(cap[near], _pairs(aa[near], sb[near], lim))
+    A, S, B, td = aa[near], sb[near], absb[near], two_delta[near, None]
+    some = A != 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        flat = np.where(~some & (B != 0), lim / B, np.inf).min(axis=1, initial=np.inf)  # |b| x ≤ amax
+        box = np.where(some & (B != 0), (A * VAR_MAX + lim) / B, np.inf).min(axis=1, initial=np.inf)  # |u| ≤ 1e8
+        cl = td * S - A  # x_{i+1} ≥ 0 (K_{i+1}'s lower end) against the rows bounding u from above
+        low = np.where(some & (cl > 0), (td * lim) / cl, np.inf).min(axis=1, initial=np.inf)
+    cap[near] = np.minimum(cap[near], np.minimum(np.minimum(flat, box), np.minimum(low, _pairs(A, S, lim))))
     # rows pairing with K_{i+1}'s upper end h: (aa h + 2Δ amax) / (aa − 2Δ sb), and u ≥ −1e8
     bc = two_delta[:, None] * -sb + aa
     use = ok & (bc > 0)
