@@ -26,6 +26,8 @@ def damped_pinv(J: np.ndarray, epsilon: float = EPSILON, lambda_max: float = LAM
     lam = np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0]
     sigma_min = np.sqrt(np.maximum(lam, 0.0))
     regular = sigma_min > epsilon * (1.0 + 1e-6)
+    if regular.all():  # (the usual case: no gather and scatter of the matrices)
+        return np.linalg.inv(J), sigma_min
     Jp = np.empty((k, n, m))
     Jp[regular] = np.linalg.inv(J[regular])
     near = ~regular

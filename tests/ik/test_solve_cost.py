@@ -149,3 +149,17 @@ def test_orientation_of_one_repeated_row_is_the_rowwise_formula(name, row):
             for got, want in ((R, R0), (w, w0)):
                 np.testing.assert_array_equal(got, want)
                 assert np.array_equal(np.signbit(got), np.signbit(want))
+
+
+def test_damped_pinv_of_regular_jacobians_is_the_gathered_inverse():
+    """All regular: the inverse of the whole batch, the same bits as inverting the regular ones
+    gathered into their own array (as it was done)."""
+    from ik.inverse_jacobian import damped_pinv
+
+    rng = np.random.default_rng(11)
+    J = rng.normal(size=(500, 6, 6)) + 6 * np.eye(6)
+    Jp, sigma = damped_pinv(J)
+    assert (sigma > 0.02).all()
+    gathered = np.empty_like(J)
+    gathered[sigma > 0] = np.linalg.inv(J[sigma > 0])
+    np.testing.assert_array_equal(Jp, gathered)
