@@ -31,6 +31,15 @@ def over_limit(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return (x > hi * (1 + np.sign(hi) * REL_TOL) + ABS_TOL) | (x < lo * (1 - np.sign(lo) * REL_TOL) - ABS_TOL)
 
 
+def _over_at_nodes(x: np.ndarray, x_max: np.ndarray, x_min: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """over_limit(x, lo, hi).any(axis=1) for x (p, nodes, n) from its node maxima and minima
+    (p, n): some node is over the upper bound iff the largest is, under the lower iff the
+    smallest is.  (A nan among the nodes, which the comparisons skip, takes the nodes themselves.)"""
+    if np.isnan(x_max).any():
+        return over_limit(x, lo, hi).any(axis=1)
+    return (x_max > hi * (1 + np.sign(hi) * REL_TOL) + ABS_TOL) | (x_min < lo * (1 - np.sign(lo) * REL_TOL) - ABS_TOL)
+
+
 @dataclass(frozen=True)
 class Run:
     """Consecutive pieces over one limit of one joint."""
@@ -83,12 +92,13 @@ def check_order(traj: Trajectory, r: int, lo: np.ndarray, hi: np.ndarray) -> Ord
         node_max = np.take_along_axis(dev, arg, 1)[:, 0]  # (p, n) the largest deviation at the nodes
         worst[a:b] = node_max
         worst_x[a:b] = np.take_along_axis(x, arg, 1)[:, 0]
-        over[a:b] = over_limit(x, lo, hi).any(axis=1)
+        x_max, x_min = x.max(axis=1), x.min(axis=1)
+        over[a:b] = _over_at_nodes(x, x_max, x_min, lo, hi)
         if K - r - 1 >= 2:  # the derivative can be extreme inside the piece
             # pieces that could reach a limit, or pass the largest value seen so far (so the peak is exact)
             seen = np.fmax(peak_dev, node_max.max(axis=0))
             level = np.where(known, np.minimum(half * (1 - 1e-9), seen), np.inf)
-            reach = (_bound(x, centre, node_max) > level if K - 1 - r <= NODES.size - 1
+            reach = (_bound(x, centre, node_max, x_max, x_min) > level if K - 1 - r <= NODES.size - 1
                      else np.ones((b - a, n), bool))
             piece, joint = np.nonzero(reach)
             if piece.size:
@@ -112,14 +122,22 @@ def check_order(traj: Trajectory, r: int, lo: np.ndarray, hi: np.ndarray) -> Ord
     return OrderCheck(peak, _runs(traj, r, over, worst, worst_x, lo, hi), checked, end)
 
 
-def _bound(x: np.ndarray, centre: np.ndarray, node_max: np.ndarray) -> np.ndarray:
+def _bound(x: np.ndarray, centre: np.ndarray, node_max: np.ndarray, x_max: np.ndarray | None = None,
+           x_min: np.ndarray | None = None) -> np.ndarray:
     """(p, n) upper bound of |x(u) - centre| over each piece from its values x (p, nodes, n) and
     their largest deviation ``node_max`` = max |x - centre|: Λ · node_max, or |x(0) - centre| +
     Λ · max |x - x(0)| (the same bound on the piece's change, much tighter where it changes
-    little, as positions over a short piece)."""
-    start = x[:, :1]
-    change = np.abs(x - start).max(axis=1)
-    return np.minimum(LEBESGUE * node_max, np.abs(start[:, 0] - centre) + LEBESGUE * change)
+    little, as positions over a short piece).
+
+    max |x - x(0)| is max(x_max - x(0), x(0) - x_min) from the node maxima and minima when given:
+    rounding is monotone and odd, so the largest rounded difference is the rounded difference of
+    the largest, the same number (and a nan among the nodes is a nan either way)."""
+    start = x[:, 0]
+    if x_max is None:
+        change = np.abs(x - start[:, None]).max(axis=1)
+    else:
+        change = np.maximum(x_max - start, start - x_min)
+    return np.minimum(LEBESGUE * node_max, np.abs(start - centre) + LEBESGUE * change)
 
 
 def _runs(traj, r, over, worst, worst_x, lo, hi) -> list[Run]:
