@@ -192,7 +192,15 @@ class Machine:
     def _at_tcp(self, T: np.ndarray, J: np.ndarray) -> np.ndarray:
         """Flange Jacobians J (base axes) at flange poses T moved to the TCP, G-code axes."""
         r = np.einsum("kij,j->ki", T[:, :3, :3], self.spec.flange_T_tool[:3, 3])  # flange -> TCP, base axes
-        Jv = J[:, :3] - np.cross(r[:, :, None], J[:, 3:], axis=1)
+        # Jv = J_v - r x J_w, the cross product written out row by row as np.cross computes it
+        # (r_a w_b - r_b w_a), without its axis moves and broadcast copies
+        w = J[:, 3:]
+        Jv, c, tmp = np.empty((len(J), 3, J.shape[2])), np.empty((len(J), J.shape[2])), np.empty((len(J), J.shape[2]))
+        for row, (a, b) in enumerate(((1, 2), (2, 0), (0, 1))):
+            np.multiply(r[:, a, None], w[:, b], out=c)
+            np.multiply(r[:, b, None], w[:, a], out=tmp)
+            c -= tmp
+            np.subtract(J[:, row], c, out=Jv[:, row])
         R = self.work_T_base[:3, :3]
         return np.concatenate([R @ Jv, R @ J[:, 3:]], axis=1)
 

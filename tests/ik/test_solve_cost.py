@@ -163,3 +163,20 @@ def test_damped_pinv_of_regular_jacobians_is_the_gathered_inverse():
     gathered = np.empty_like(J)
     gathered[sigma > 0] = np.linalg.inv(J[sigma > 0])
     np.testing.assert_array_equal(Jp, gathered)
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "trunnion5", "scara"])
+def test_jacobians_at_the_tcp_are_the_cross_product_formula(name):
+    """Machine._at_tcp's written-out r x J_w is np.cross's, to the bit (zero signs too)."""
+    m = ik.load_machine(name, tool="0.01,-0.02,0.15")
+    rng = np.random.default_rng(3)
+    for k in (1, 4, 700):
+        q = m.home + 0.3 * rng.normal(size=(k, len(m.joint_names)))
+        T, J = m.kin.fk_jacobian(q)
+        r = np.einsum("kij,j->ki", T[:, :3, :3], m.spec.flange_T_tool[:3, 3])
+        Jv = J[:, :3] - np.cross(r[:, :, None], J[:, 3:], axis=1)
+        R = m.work_T_base[:3, :3]
+        want = np.concatenate([R @ Jv, R @ J[:, 3:]], axis=1)
+        got = m._at_tcp(T, J)
+        np.testing.assert_array_equal(got, want)
+        assert np.array_equal(np.signbit(got), np.signbit(want))
