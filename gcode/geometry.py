@@ -37,18 +37,23 @@ class ArcGeometry:
         self.w0 = np.cross(a, self.u0p)
         self.angle = tp.angle[rows]
 
-    def point_and_tangent(self, i: np.ndarray, s: np.ndarray):
-        """Position and unit tangent of arc i (index into the arc rows) at fraction s."""
-        phi = s * self.angle[i]
+    def point_and_tangent(self, i: np.ndarray | None, s: np.ndarray):
+        """Position and unit tangent of arc i (index into the arc rows; None: every arc row, in order)
+        at fraction s."""
+        take = (lambda x: x) if i is None else (lambda x: x[i])  # each array gathered once
+        angle, r0_, r1, h0, h1 = take(self.angle), take(self.r0), take(self.r1), take(self.h0), take(self.h1)
+        axis, u0p, w0 = take(self.axis), take(self.u0p), take(self.w0)
+        phi = s * angle
         cphi, sphi = np.cos(phi)[:, None], np.sin(phi)[:, None]
-        r0 = np.where(self.r0[i] > 0, self.r0[i], 1.0)
-        scale = (self.r0[i] + s * (self.r1[i] - self.r0[i])) / r0
-        radial = self.u0p[i] * cphi + self.w0[i] * sphi
-        h = self.h0[i] + s * (self.h1[i] - self.h0[i])
-        pos = self.center[i] + self.axis[i] * h[:, None] + radial * scale[:, None]
-        d = (self.axis[i] * (self.h1[i] - self.h0[i])[:, None]
-             + radial * ((self.r1[i] - self.r0[i]) / r0)[:, None]
-             + (self.w0[i] * cphi - self.u0p[i] * sphi) * (scale * self.angle[i])[:, None])
+        r0 = np.where(r0_ > 0, r0_, 1.0)
+        scale = (r0_ + s * (r1 - r0_)) / r0
+        radial = u0p * cphi + w0 * sphi
+        dh = h1 - h0
+        h = h0 + s * dh
+        pos = take(self.center) + axis * h[:, None] + radial * scale[:, None]
+        d = (axis * dh[:, None]
+             + radial * ((r1 - r0_) / r0)[:, None]
+             + (w0 * cphi - u0p * sphi) * (scale * angle)[:, None])
         return pos, unit(d)
 
 

@@ -190,9 +190,8 @@ def _end_states(tp: Toolpath, geo: "ArcGeometry | None", arcs: np.ndarray, curve
     t1 = t0.copy()
     k0, k1 = np.zeros((n, 3)), np.zeros((n, 3))
     if geo is not None:
-        ia = np.arange(arcs.size)
         for s_end, t_out, k_out in ((0.0, t0, k0), (1.0, t1, k1)):
-            pos, tan = geo.point_and_tangent(ia, np.full(arcs.size, s_end))
+            pos, tan = geo.point_and_tangent(None, np.full(arcs.size, s_end))
             radial = pos - geo.center
             radial -= np.einsum("ij,ij->i", radial, geo.axis)[:, None] * geo.axis
             r = np.linalg.norm(radial, axis=1)
