@@ -115,20 +115,7 @@ class Toolpath:
 
     def length(self) -> np.ndarray:
         """Tool-tip path length of each segment (m); helices included."""
-        chord = np.linalg.norm(self.end - self.start, axis=1)
-        arcs = self.kind == ARC
-        curves = np.flatnonzero(self.kind == SPLINE)
-        if not arcs.any() and not curves.size:
-            return chord
-        out = chord.copy()
-        if curves.size:
-            out[curves] = SplineRows(self, curves).lengths()
-        if not arcs.any():
-            return out
-        g = ArcGeometry(self, arcs)
-        r_mean = 0.5 * (g.r0 + g.r1)
-        out[arcs] = np.hypot(r_mean * self.angle[arcs], g.h1 - g.h0)
-        return out
+        return _length(self)
 
     def discretize(self, chord_tol: float = 1e-5, max_step: float | None = None,
                    min_steps: np.ndarray | None = None, max_rot_step: float | None = None) -> "ViaPoints":
@@ -181,6 +168,25 @@ class ViaPoints:
         """Programmed tool-tip velocity V = speed · tangent (m/s); rapids give nan."""
         s = np.where(np.isfinite(self.speed), self.speed, np.nan)
         return self.tangent * s[:, None]
+
+
+def _length(tp: Toolpath, geo: "ArcGeometry | None" = None, curves: "SplineRows | None" = None) -> np.ndarray:
+    """Toolpath.length, from the arc rows' geometry ``geo`` and spline rows ``curves`` where the
+    caller has them already (made here otherwise)."""
+    chord = np.linalg.norm(tp.end - tp.start, axis=1)
+    arcs = tp.kind == ARC
+    spl = np.flatnonzero(tp.kind == SPLINE)
+    if not arcs.any() and not spl.size:
+        return chord
+    out = chord.copy()
+    if spl.size:
+        out[spl] = (curves if curves is not None else SplineRows(tp, spl)).lengths()
+    if not arcs.any():
+        return out
+    g = geo if geo is not None else ArcGeometry(tp, arcs)
+    r_mean = 0.5 * (g.r0 + g.r1)
+    out[arcs] = np.hypot(r_mean * tp.angle[arcs], g.h1 - g.h0)
+    return out
 
 
 def _end_states(tp: Toolpath, geo: "ArcGeometry | None", arcs: np.ndarray, curves: "SplineRows | None" = None):
@@ -265,17 +271,17 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
     if chord_tol <= 0:
         raise ValueError("chord tolerance must be positive")
     n = len(tp)
-    length = tp.length()
     moving = tp.kind != DWELL
     steps = np.where(moving, 1, 0).astype(np.int64)
     arcs = np.flatnonzero(tp.kind == ARC)
     geo = ArcGeometry(tp, arcs) if arcs.size else None
+    spl = np.flatnonzero(tp.kind == SPLINE)
+    curves = SplineRows(tp, spl) if spl.size else None
+    length = _length(tp, geo, curves)
     if geo is not None:
         r = np.maximum(np.maximum(geo.r0, geo.r1), 1e-12)
         dphi = 2.0 * np.arccos(np.clip(1.0 - chord_tol / r, -1.0, 1.0))
         steps[arcs] = np.maximum(1, np.ceil(geo.angle / np.maximum(dphi, 1e-9))).astype(np.int64)
-    spl = np.flatnonzero(tp.kind == SPLINE)
-    curves = SplineRows(tp, spl) if spl.size else None
     if curves is not None:
         steps[spl] = curves.steps(chord_tol)        # chords within chord_tol of the exact curve
     if max_step is not None:
@@ -310,17 +316,27 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
             switch = np.zeros(seg.size, bool)
             switch[at + np.arange(at.size)] = True
 
-    pos = tp.start[seg] + (tp.end[seg] - tp.start[seg]) * s[:, None]
-    tan = t0[seg].copy()
-    for kind, rows, shape in ((ARC, arcs, geo), (SPLINE, spl, curves)):  # curved rows: on their curve
-        if shape is None:
-            continue
-        index = np.full(n, -1)
-        index[rows] = np.arange(rows.size)
-        on = tp.kind[seg] == kind
-        pos[on], tan[on] = shape.point_and_tangent(index[seg[on]], s[on])
     at_end = s == 1.0
-    pos[at_end] = tp.end[seg[at_end]]  # exactly where the next row starts: a rotary-only row must not move
+    # at a row's end exactly where the next row starts (a rotary-only row must not move); inside it,
+    # on its chord, or on its curve (below)
+    pos = tp.end[seg]
+    inside = np.flatnonzero(~at_end)
+    pos[inside] = tp.start[seg[inside]] + (tp.end[seg[inside]] - tp.start[seg[inside]]) * s[inside, None]
+    tan = t0[seg]
+    kind_at = tp.kind[seg]
+    if geo is not None:  # arcs: at their end the end tangent (_end_states: the same point_and_tangent at 1)
+        index = np.full(n, -1)
+        index[arcs] = np.arange(arcs.size)
+        on = kind_at == ARC
+        tan[on & at_end] = t1[seg[on & at_end]]
+        on &= ~at_end
+        pos[on], tan[on] = geo.point_and_tangent(index[seg[on]], s[on])
+    if curves is not None:
+        index = np.full(n, -1)
+        index[spl] = np.arange(spl.size)
+        on = kind_at == SPLINE
+        pos[on], tan[on] = curves.point_and_tangent(index[seg[on]], s[on])
+        pos[on & at_end] = tp.end[seg[on & at_end]]
     rot = tp.rotary_start[seg] + (tp.rotary_end[seg] - tp.rotary_start[seg]) * s[:, None]
     rot[at_end] = tp.rotary_end[seg[at_end]]
     seg_len = np.where(length > 0, length, 1.0)
