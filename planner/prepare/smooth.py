@@ -76,6 +76,7 @@ SPLITS = 4
 #: which the row written for it (an arc through three points of the curve) is checked.
 CHECK = np.array([0.0, 0.25, 0.5, 0.75])
 EMIT_CHECK = np.linspace(0.0, 1.0, 9)
+_AT_START, _AT_MIDDLE = list(CHECK).index(0.0), list(CHECK).index(0.5)
 #: Weight of the end conditions relative to the largest data weight.
 END_WEIGHT = 1e7
 #: A smoothed move whose middle is within this (m) of its chord is written as a line.
@@ -302,11 +303,6 @@ def _fit_chunk(tp, runs_in, start_t, end_t, start_fixed, end_fixed, budget, leng
     data_span = (np.cumsum(K) - K)[drun] + span
     n_spans = span_run.size
     ok_run = np.zeros(r, bool)
-    # the curve at the start, middle and end of every fitted row: the rows written
-    pu = np.concatenate([u0, u0 + 0.5 * h, u0 + h])
-    prun = np.tile(run_of, 3)
-    span_p, t_p = _span(pu, prun, delta, K)
-    pbasis, pg = _basis(t_p), (offset[prun] + span_p)[:, None] + np.arange(4)
     inner = np.ones(rows.size, bool)
     inner[last] = False
     p0, p1 = tp.start[rows], tp.end[rows]
@@ -314,8 +310,10 @@ def _fit_chunk(tp, runs_in, start_t, end_t, start_fixed, end_fixed, budget, leng
         ab = A0 + _band(N, span_g, np.broadcast_to(_D3, (n_spans, 4)), lam)
         c = solveh_banded(ab, rhs, lower=False, check_finite=False)
         curve = _combine(data_basis, c, data_g)
-        pts = _combine(pbasis, c, pg[:, 0])
-        q0, qm, q1 = pts[:rows.size], pts[rows.size:2 * rows.size], pts[2 * rows.size:]
+        # the rows written go through the curve at the start and middle of every fitted row (data
+        # points: CHECK has 0 and 1/2) and end where the next starts, the last on the run's end
+        q0, qm = curve[_AT_START:CHECK.size * rows.size:CHECK.size].copy(), curve[_AT_MIDDLE::CHECK.size][:rows.size]
+        q1 = np.empty_like(q0)
         q0[first_of] = tp.start[a]
         q1[last] = tp.end[b]
         q1[inner] = q0[np.flatnonzero(inner) + 1]  # each row ends exactly where the next starts
