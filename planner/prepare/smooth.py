@@ -258,7 +258,8 @@ def _fit_chunk(tp, runs_in, start_t, end_t, start_fixed, end_fixed, budget, leng
     f = np.tile(CHECK, rows.size)
     drow = np.repeat(np.arange(rows.size), CHECK.size)
     du = u0[drow] + f * h[drow]
-    dy = tp.start[rows][drow] + f[:, None] * (tp.end[rows] - tp.start[rows])[drow]
+    p0, p1 = tp.start[rows], tp.end[rows]
+    dy = p0[drow] + f[:, None] * (p1 - p0)[drow]
     dw = np.repeat(h / CHECK.size, CHECK.size)
     drun = run_of[drow]
     last = first_of + m - 1
@@ -295,9 +296,9 @@ def _fit_chunk(tp, runs_in, start_t, end_t, start_fixed, end_fixed, budget, leng
     A0 = _band(N, fixed_g, fixed_basis, fixed_w)
     rhs = np.zeros((N, 3))
     for k in range(4):
-        wk = fixed_w * fixed_basis[:, k]
+        wk, gk = fixed_w * fixed_basis[:, k], fixed_g + k
         for j in range(3):
-            rhs[:, j] += np.bincount(fixed_g + k, weights=wk * fixed_y[:, j], minlength=N)
+            rhs[:, j] += np.bincount(gk, weights=wk * fixed_y[:, j], minlength=N)
 
     # per data point: its span's global index, to lower λ where the fit leaves the tolerance
     data_span = (np.cumsum(K) - K)[drun] + span
@@ -305,7 +306,7 @@ def _fit_chunk(tp, runs_in, start_t, end_t, start_fixed, end_fixed, budget, leng
     ok_run = np.zeros(r, bool)
     inner = np.ones(rows.size, bool)
     inner[last] = False
-    p0, p1 = tp.start[rows], tp.end[rows]
+    chord = p1 - p0
     for _round in range(ROUNDS + 1):
         ab = A0 + _band(N, span_g, np.broadcast_to(_D3, (n_spans, 4)), lam)
         c = solveh_banded(ab, rhs, lower=False, check_finite=False)
@@ -324,7 +325,7 @@ def _fit_chunk(tp, runs_in, start_t, end_t, start_fixed, end_fixed, budget, leng
         row_dev = np.zeros(rows.size)
         np.maximum.at(row_dev, drow, dev)
         for f in EMIT_CHECK:
-            row_dev = np.fmax(row_dev, np.linalg.norm(_point(written, f) - (p0 + f * (p1 - p0)), axis=1))
+            row_dev = np.fmax(row_dev, np.linalg.norm(_point(written, f) - (p0 + f * chord), axis=1))
         row_dev += _between_checks(written)
         over_row = row_dev > budget[rows]
         ok_run = np.bincount(run_of[over_row], minlength=r) == 0
@@ -355,14 +356,16 @@ class _Written:
 
     def __init__(self, q0, q1, arc, center, axis, angle):
         self.q0, self.q1, self.arc, self.center, self.axis, self.angle = q0, q1, arc, center, axis, angle
-        self._turning = None  # (chord, arcs' centre, radius vector r, axis × r, angle): _point's, once
+        self._turning = None  # (lines, their q0 and chord, arcs' centre, radius vector r, axis × r, angle): _point's
 
     def turning(self):
         if self._turning is None:
             a = self.arc
             center = self.center[a]
             r = self.q0[a] - center
-            self._turning = (self.q1 - self.q0, center, r, np.cross(self.axis[a], r), self.angle[a])
+            line = ~a
+            self._turning = (line, self.q0[line], (self.q1 - self.q0)[line], center, r, np.cross(self.axis[a], r),
+                             self.angle[a])
         return self._turning
 
 
@@ -407,8 +410,9 @@ def _between_checks(w: _Written) -> np.ndarray:
 
 def _point(w: _Written, f: float) -> np.ndarray:
     """The point at fraction f of every written row (of its angle on arcs, of its chord on lines)."""
-    chord, center, r, kr, angle = w.turning()
-    out = w.q0 + f * chord
+    line, q0, chord, center, r, kr, angle = w.turning()
+    out = np.empty_like(w.q0)
+    out[line] = q0 + f * chord
     a = w.arc
     if a.any():
         phi = f * angle
@@ -436,10 +440,11 @@ def _span(u, run, delta, K):
 def _band(N: int, g: np.ndarray, basis: np.ndarray, w: np.ndarray) -> np.ndarray:
     """Σ w · bᵀb of rows touching control points g..g+3, in solveh_banded's upper form (4, N)."""
     ab = np.zeros((4, N))
+    shifted = [g + k for k in range(4)]
     for k1 in range(4):
+        wk1 = w * basis[:, k1]  # (w · b_k1 · b_k2 in that order, as written out)
         for k2 in range(k1, 4):
-            vals = w * basis[:, k1] * basis[:, k2]
-            ab[3 + k1 - k2] += np.bincount(g + k2, weights=vals, minlength=N)
+            ab[3 + k1 - k2] += np.bincount(shifted[k2], weights=wk1 * basis[:, k2], minlength=N)
     return ab
 
 
