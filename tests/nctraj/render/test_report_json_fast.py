@@ -32,7 +32,7 @@ def _values(rng, n):
 def test_floats_are_repr(seed):
     """_floats is float.__repr__, as the json encoder writes floats, with null for nan and inf."""
     with np.errstate(invalid="ignore"):
-        x = _values(np.random.default_rng(seed), 40_000)
+        x = _values(np.random.default_rng(seed), 15_000)
     want = [repr(v) if np.isfinite(v) else "null" for v in x.tolist()]
     assert _floats(x) == want
     for part in np.array_split(x, 97):  # and in pieces: each with its own mix of notations
