@@ -119,11 +119,13 @@ def _floats(x: np.ndarray) -> list[str]:
     (``1.5e-7``, ``1e16``) becomes repr's (``1.5e-07``, ``1e+16``: always a sign, at least two
     digits; CPython's ``format_float_short``); where repr writes ``1.5e-05`` msgspec writes fixed
     notation, ``0.000015``: repr itself writes those, once per distinct double."""
-    import msgspec
-
     x = np.asarray(x, float)
     if not x.size:
         return []
+    try:
+        import msgspec
+    except ImportError:  # (an environment installed before it was a dependency: repr itself, slower)
+        return [repr(v) if math.isfinite(v) else "null" for v in x.tolist()]
     a = np.abs(x)
     text = msgspec.json.encode(x.tolist())[1:-1].decode() + ","
     if (a >= 1e16).any():  # (e only in exponents: "null" has none)

@@ -106,3 +106,23 @@ def test_a_row_of_another_shape_is_encoded_row_by_row():
     write_report_json(out, report, LINES)
     assert out.getvalue() == report_json(report, LINES).encode()
     assert b'"spindle": 24.5' in out.getvalue()
+
+
+def test_without_msgspec_the_same_text(monkeypatch):
+    """An environment made before msgspec was a dependency writes the same bytes (by repr)."""
+    import builtins
+    import sys
+
+    with np.errstate(invalid="ignore"):
+        x = _values(np.random.default_rng(5), 2_000)
+    want = _floats(x)
+    real = builtins.__import__
+
+    def no_msgspec(name, *args, **kw):
+        if name == "msgspec":
+            raise ImportError(name)
+        return real(name, *args, **kw)
+
+    monkeypatch.delitem(sys.modules, "msgspec", raising=False)
+    monkeypatch.setattr(builtins, "__import__", no_msgspec)
+    assert _floats(x) == want
