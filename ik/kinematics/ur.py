@@ -39,7 +39,7 @@ class Kinematics(ClosedForm):
         self.revolute = np.ones(6, dtype=bool)
 
     def fk(self, q):
-        return self.base_T_dh @ frame_matrix(dh_chain(q, self.d, self.a, self.alpha)[-1])
+        return self._in_base(frame_matrix(dh_chain(q, self.d, self.a, self.alpha)[-1]))
 
     def jacobian(self, q):
         return self.fk_jacobian(q)[1]
@@ -47,8 +47,20 @@ class Kinematics(ClosedForm):
     def fk_jacobian(self, q):
         chain = dh_chain(q, self.d, self.a, self.alpha)
         J = revolute_jacobian(chain)
+        if self._base_is_identity:
+            return self._in_base(frame_matrix(chain[-1])), _plus_zero(J)
         R = self.base_T_dh[:3, :3]
         return self.base_T_dh @ frame_matrix(chain[-1]), np.concatenate([R @ J[:, :3], R @ J[:, 3:]], axis=1)
+
+    @property
+    def _base_is_identity(self) -> bool:
+        return bool(np.array_equal(self.base_T_dh, np.eye(4)))  # (base_yaw 0; -0.0 entries equal 0.0)
+
+    def _in_base(self, T: np.ndarray) -> np.ndarray:
+        """base_T_dh @ T; with the identity (base_yaw 0) T + 0.0, the same numbers: every entry of
+        the product is a sum of products that starts from +0, the one term 1 x T_ij exact and the
+        others (+-0) x T_lj, so it is T_ij, and +0 where T_ij is a zero of either sign."""
+        return _plus_zero(T) if self._base_is_identity else self.base_T_dh @ T
 
     def branch(self, T: np.ndarray, b: int, seed: np.ndarray | None = None) -> np.ndarray:
         """(k, 6) solutions on branch b, nan where the pose has none on it (elementwise, no batched matmuls)."""
@@ -95,6 +107,13 @@ class Kinematics(ClosedForm):
         wrist = (np.sin(q[:, 4]) < 0).astype(int)
         elbow = (np.sin(q[:, 2]) < 0).astype(int)
         return 4 * shoulder + 2 * wrist + elbow
+
+
+def _plus_zero(X: np.ndarray) -> np.ndarray:
+    """X + 0.0 as a new C-ordered array (the layout a product or a concatenation gives)."""
+    out = np.empty(X.shape)
+    np.add(X, 0.0, out=out)
+    return out
 
 
 def _fill_forward(x: np.ndarray, first: float) -> np.ndarray:
