@@ -42,6 +42,8 @@ TOOL = "tool"
 #: Rows shorter than this (m) do not end a sample's candidate range, up to this many each side.
 SHORT_ROW = 1e-5
 MAX_SHORT_SKIP = 16
+#: Candidate columns of a chunk kept from locate's first pass for its second (memory: ~17 B a sample each).
+KEPT_COLUMNS = 4
 #: Distances (m) within this of each other are a tie, broken by the direction of travel.
 TIE = 1e-9
 #: Without G-code lines on the samples every programmed row is a candidate: up to this many rows.
@@ -317,23 +319,30 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
             rows = lo[i] + k
             yield i, rows, tp.line[rows] == line[i]
 
+    # (a few columns, as a line of one row has, are kept for the second pass; more are made again)
+    kept = [] if width <= KEPT_COLUMNS else None
     # the rows of each sample's own line first
-    for i, rows, same in columns():
+    for column in columns():
+        if kept is not None:
+            kept.append(column)
+        i, rows, same = column
         i, rows = i[same], rows[same]
         if not i.size:
             continue
         d = geometry.distance(p[i], rows)
         deviation[i] = np.minimum(deviation[i], d)
+        own_i = own[i]
         if direction is None:
-            nearer = d < own[i]
+            nearer = d < own_i
         else:
             runs_along = np.einsum("ij,ij->i", velocity[i], direction[rows]) > 0
-            nearer = (d < own[i] - TIE) | ((d <= own[i] + TIE) & runs_along & ~along[i])
+            nearer = (d < own_i - TIE) | ((d <= own_i + TIE) & runs_along & ~along[i])
             along[i[nearer]] = runs_along[nearer]
-        seg[i[nearer]] = rows[nearer]
-        own[i[nearer]] = np.minimum(own[i[nearer]], d[nearer])
+        i_near = i[nearer]
+        seg[i_near] = rows[nearer]
+        own[i_near] = np.minimum(own_i[nearer], d[nearer])
     # then a row of another line, measured only where it may be nearer than the best yet
-    for i, rows, same in columns():
+    for i, rows, same in (kept if kept is not None else columns()):
         i, rows = i[~same], rows[~same]
         if not i.size:
             continue
