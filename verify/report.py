@@ -25,8 +25,24 @@ class Envelope:
 
     def add(self, t, y):
         col = np.clip(((t - self.t0) / max(self.t1 - self.t0, 1e-12) * self.columns).astype(int), 0, self.columns - 1)
-        np.minimum.at(self.lo, col, y)
-        np.maximum.at(self.hi, col, y)
+        if col.size < 2 or np.any(col[1:] < col[:-1]):
+            np.minimum.at(self.lo, col, y)
+            np.maximum.at(self.hi, col, y)
+            return
+        # samples in time order: each column's run reduced at once.  A column still holding its
+        # start value (+-inf, which the reduction passes through unchanged) takes the run's
+        # reduction, the value np.minimum.at / np.maximum.at reach; one an earlier chunk reached
+        # (the column at a chunk boundary) takes its samples in turn after what it holds
+        starts = np.flatnonzero(np.concatenate([[True], col[1:] != col[:-1]]))
+        cols = col[starts]
+        y = np.asarray(y, dtype=float)
+        for held, ufunc, start in ((self.lo, np.minimum, np.inf), (self.hi, np.maximum, -np.inf)):
+            run = ufunc.reduceat(y, starts, axis=0)
+            fresh = (held[cols] == start).all(axis=1)
+            held[cols[fresh]] = run[fresh]
+            if not fresh.all():
+                touched = np.isin(col, cols[~fresh])
+                ufunc.at(held, col[touched], y[touched])
 
     def result(self):
         lo, hi = self.lo.copy(), self.hi.copy()
