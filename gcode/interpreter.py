@@ -36,7 +36,10 @@ from .spline_moves import SplineMoves
 from .subprograms import SubprogramRunner
 from .words import take
 
-_OWORD_START = re.compile(r"^[ \t]*(?:/[ \t]*)?(?:n[ \t]*[0-9.]+[ \t]*)?o", re.I | re.M)
+#: A line that may hold an O-word: one after the block delete, the line number and any
+#: parenthesised comments before it (the lexer reads the line without its comments).
+_COMMENTS = r"(?:\([^)\n]*\)[ \t]*)*"
+_OWORD_START = re.compile(rf"^[ \t]*(?:/[ \t]*)?{_COMMENTS}(?:n[ \t]*[0-9.]+[ \t]*)?{_COMMENTS}o", re.I | re.M)
 _MIRRORED_GROUPS = frozenset((NONMODAL, COORD, UNITS, TOOL_LENGTH))
 _TOOL_CHANGE = "tool change (group 6)"
 SUPPORTED_MOTION = {0, 10, 20, 30, 50, 51, 52, 53, 800} | set(CYCLES) | LATHE_MOTION | set(PROBES)

@@ -102,3 +102,12 @@ def test_structure_errors(lines, line, text):
 
 def test_sub_defined_after_its_call(run):
     assert xs(run, "o1 call [4]", "M2", "o1 sub", "G0 X#1", "o1 endsub") == [4]
+
+
+def test_o_words_after_comments_and_line_numbers(run):
+    """The lexer reads a line without its comments, so ``(note) o1 if`` is an O-word line: the
+    scan for control lines sees it too (it had left the flow unbuilt: an AttributeError)."""
+    assert xs(run, "N10 (x) o1 if [1]", "G0 X1", "(y)o1 endif", "G0 X2") == [1, 2]
+    assert xs(run, "(c1)(c2) o2 sub", "G0 X#1", "o2 endsub", "(z) o2 call [3]") == [3]
+    e = error_of("(MSG,hi)o1 endwhile")
+    assert e.line == 1 and "does not match an open o1 while" in e.message
