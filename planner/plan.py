@@ -143,15 +143,29 @@ def tool_stretch(sp: PathSpline, jacobians, moving: np.ndarray, velocity=None) -
             continue
         c = np.ascontiguousarray(sp.coeffs[k].transpose(1, 0, 2))  # (6, k, n): contiguous powers
         c5 = [5 * c[5], 4 * c[4], 3 * c[3], 2 * c[2]]
+        hk, peak = h[k], np.ones(k.size)
+        d1 = np.empty(c[1].shape)
+        q = np.empty(c[1].shape) if fixed is None else None
         for f in TOOL_PROBES:
-            x = (f * h[k])[:, None]
-            d1 = (((c5[0] * x + c5[1]) * x + c5[2]) * x + c5[3]) * x + c[1]
+            x = (f * hk)[:, None]
+            # Horner in place: (((5c₅x + 4c₄)x + 3c₃)x + 2c₂)x + c₁ and q likewise, operation for operation
+            np.multiply(c5[0], x, out=d1)
+            for a_ in (c5[1], c5[2], c5[3]):
+                d1 += a_
+                d1 *= x
+            d1 += c[1]
             if fixed is not None:
                 v = d1 @ fixed.T
             else:
-                q = ((((c[5] * x + c[4]) * x + c[3]) * x + c[2]) * x + c[1]) * x + c[0]
+                np.multiply(c[5], x, out=q)
+                for a_ in (c[4], c[3], c[2], c[1]):
+                    q += a_
+                    q *= x
+                q += c[0]
                 v = velocity(q, d1) if velocity is not None else np.einsum("kij,kj->ki", jacobians(q)[:, :3], d1)
-            out[k] = np.fmax(out[k], np.linalg.norm(v, axis=1))
+            # |v| as numpy.linalg.norm has it: the square root of the row sums of squares
+            np.fmax(peak, np.sqrt(np.add.reduce(v * v, axis=1)), out=peak)
+        out[k] = np.fmax(out[k], peak)
     return out
 
 
