@@ -89,27 +89,50 @@ class PlanError(InputError):
     """A joint path that cannot be timed; ``line`` names the G-code line."""
 
 
+#: Intervals whose magnitudes are computed at once (the temporaries stay cache-sized).
+MAGNITUDE_CHUNK = 16_384
+
+
 def _interval_magnitudes(sp: PathSpline) -> tuple[np.ndarray, ...]:
     """Largest |q'|, |q''| of each joint over each interval (ends and middle), the mean
     third derivative (the change of q'' over the interval), its largest at the ends and
     middle, and its exact peak: q''' of the quintic is the quadratic 6c₃ + 24c₄x + 60c₅x²,
-    largest at an end or its vertex."""
+    largest at an end or its vertex.  (MAGNITUDE_CHUNK intervals at a time, each Horner
+    step in place: every interval's numbers are its own.)"""
     h = np.diff(sp.s)
-    c = np.ascontiguousarray(sp.coeffs.transpose(1, 0, 2))  # (6, m-1, n): contiguous powers
-    slope = curv = curv3_probe = None
-    for f in (0.0, 0.5, 1.0):
-        x = ((sp.s[:-1] + f * h) - sp.s[:-1])[:, None]  # as PathSpline.evaluate has it
-        d1 = (((5 * c[5] * x + 4 * c[4]) * x + 3 * c[3]) * x + 2 * c[2]) * x + c[1]
-        d2 = ((20 * c[5] * x + 12 * c[4]) * x + 6 * c[3]) * x + 2 * c[2]
-        d3 = (60 * c[5] * x + 24 * c[4]) * x + 6 * c[3]
-        if slope is None:
-            slope, curv, curv3_probe = np.abs(d1), np.abs(d2), np.abs(d3)
-        else:
-            np.maximum(slope, np.abs(d1), out=slope)
-            np.maximum(curv, np.abs(d2), out=curv)
-            np.maximum(curv3_probe, np.abs(d3), out=curv3_probe)
-    c3, c4, c5 = sp.coeffs[:, 3], sp.coeffs[:, 4], sp.coeffs[:, 5]
-    curv3_peak = np.fmax(curv3_probe, quadratic_peak(6 * c3, 24 * c4, 60 * c5, h[:, None]))
+    m1, n = sp.coeffs.shape[0], sp.coeffs.shape[2]
+    slope, curv, curv3_probe, curv3_peak = (np.empty((m1, n)) for _ in range(4))
+    for a in range(0, m1, MAGNITUDE_CHUNK):
+        b = min(a + MAGNITUDE_CHUNK, m1)
+        c = np.ascontiguousarray(sp.coeffs[a:b].transpose(1, 0, 2))  # (6, k, n): contiguous powers
+        s0, hk = sp.s[a:b], h[a:b]
+        d1c = (5 * c[5], 4 * c[4], 3 * c[3], 2 * c[2])  # q' = (((5c₅x + 4c₄)x + 3c₃)x + 2c₂)x + c₁
+        j6, j24, j60 = 6 * c[3], 24 * c[4], 60 * c[5]  # q''' = (60c₅x + 24c₄)x + 6c₃
+        d2c = (20 * c[5], 12 * c[4], j6, d1c[3])  # q'' = ((20c₅x + 12c₄)x + 6c₃)x + 2c₂
+        d1, d2, d3 = (np.empty(c[1].shape) for _ in range(3))
+        for i, f in enumerate((0.0, 0.5, 1.0)):
+            x = ((s0 + f * hk) - s0)[:, None]  # as PathSpline.evaluate has it
+            np.multiply(d1c[0], x, out=d1)
+            for coef in d1c[1:]:
+                d1 += coef
+                d1 *= x
+            d1 += c[1]
+            np.multiply(d2c[0], x, out=d2)
+            for coef in d2c[1:3]:
+                d2 += coef
+                d2 *= x
+            d2 += d2c[3]
+            np.multiply(j60, x, out=d3)
+            d3 += j24
+            d3 *= x
+            d3 += j6
+            for out, d in ((slope, d1), (curv, d2), (curv3_probe, d3)):
+                np.abs(d, out=d)
+                if i == 0:
+                    out[a:b] = d
+                else:
+                    np.maximum(out[a:b], d, out=out[a:b])
+        np.fmax(curv3_probe[a:b], quadratic_peak(j6, j24, j60, hk[:, None]), out=curv3_peak[a:b])
     curv3 = np.abs(sp.c_in - sp.c_out) / np.where(h > 0, h, np.inf)[:, None]
     return slope, curv, curv3, curv3_probe, curv3_peak
 
