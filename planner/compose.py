@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.folds import fold_max
 from planner.hermite import piece_coefficients
 from planner.poly import coefficient_peaks, piece_peaks
 from planner.timing import arrival_times
@@ -196,7 +197,7 @@ class Composer:
         else:
             peaks, at = coefficient_peaks(traj.coeffs[fresh], h[fresh, None]), fresh
         for row, (p, bound) in enumerate(zip(peaks, (limits.velocity, limits.acceleration, limits.jerk))):
-            ratios[row, at] = (p / bound).max(axis=1)
+            ratios[row, at] = fold_max(p / bound, 1)
         self.computed["peaks"] = h.size if fresh is None else int(fresh.size)
         cur.ratios = ratios
         return ratios

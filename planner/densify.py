@@ -13,6 +13,7 @@ from typing import Callable
 import numpy as np
 
 from gcode.geometry import SegmentGeometry
+from planner.folds import fold_max
 from planner.trajectory import Trajectory
 
 #: Fractions of each via segment's time at which the tool is checked.
@@ -33,8 +34,8 @@ def path_deviation(traj: Trajectory, via_times: np.ndarray, rows: np.ndarray,
         t0, t1 = via_times[i:i + k], via_times[i + 1:i + k + 1]
         t = (t0[:, None] + (t1 - t0)[:, None] * PROBES[None, :]).ravel()
         tip = tool_position(traj.evaluate(t))
-        out[i:i + k] = geometry.distance(tip, np.repeat(rows[i:i + k], PROBES.size)).reshape(
-            t0.size, PROBES.size).max(axis=1)
+        out[i:i + k] = fold_max(geometry.distance(tip, np.repeat(rows[i:i + k], PROBES.size)).reshape(
+            t0.size, PROBES.size), 1)
     return out
 
 

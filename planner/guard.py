@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from planner.folds import fold_max
+
 #: A row planned to take longer than this multiple of its nominal time is an error.
 MAX_RATIO = 100.0
 #: Rows shorter than this (s) in nominal time are measured against it (a few servo periods).
@@ -47,7 +49,7 @@ def nominal_times(jp, limits, s: np.ndarray) -> np.ndarray:
         feed = via.feed[1:]
         dt_feed = np.where(np.isfinite(feed) & (feed > 0), np.diff(s) / feed, 0.0)
     feed_time = np.bincount(row, weights=dt_feed, minlength=n_rows)
-    return np.fmax(np.nan_to_num(joint, nan=0.0, posinf=0.0).max(axis=1, initial=0.0), feed_time)
+    return np.fmax(fold_max(np.nan_to_num(joint, nan=0.0, posinf=0.0), 1, initial=0.0), feed_time)
 
 
 def _row_times(jp, via_times):

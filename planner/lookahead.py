@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.folds import fold_argmin, fold_min
+
 ACCEL_SHARE = 0.5
 JERK_SHARE = 1.0 / 3.0
 #: At most this share of a joint's jerk goes to the exact peak of q'''ṡ³ at the speed cap: the
@@ -82,18 +84,18 @@ def interval_bounds(slope, curv, curv3, curv3_probe, curv3_peak, programmed, vma
             np.fmin(np.where(curv3 > 0, np.cbrt(JERK_SHARE * jmax / curv3), np.inf),
                     np.where(curv3_peak > 0, np.cbrt(PEAK_SHARE * jmax / curv3_peak), np.inf)),
         ])  # (4, k, n)
-        per_reason = caps.min(axis=2)
-        V = per_reason.min(axis=0)
+        per_reason = fold_min(caps, 2)
+        V = fold_min(per_reason, 0)
         Vc = np.where(np.isfinite(V), V, 0.0)[:, None]
-        A = np.where(slope > 0, (amax - curv * Vc ** 2) / slope, np.inf).min(axis=1)
-        A = np.maximum(A, np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf).min(axis=1))
-        A = np.minimum(A, np.where(curv * Vc > 0, JERK_SHARE * jmax / (3 * curv * Vc), np.inf).min(axis=1))
-        J = np.where(slope > 0, (jmax - curv3_probe * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope,
-                     np.inf).min(axis=1)
-        J = np.maximum(J, np.where(slope > 0, JERK_SHARE * jmax / slope, np.inf).min(axis=1))
-    reason = per_reason.argmin(axis=0)
+        A = fold_min(np.where(slope > 0, (amax - curv * Vc ** 2) / slope, np.inf), 1)
+        A = np.maximum(A, fold_min(np.where(slope > 0, ACCEL_SHARE * amax / slope, np.inf), 1))
+        A = np.minimum(A, fold_min(np.where(curv * Vc > 0, JERK_SHARE * jmax / (3 * curv * Vc), np.inf), 1))
+        J = fold_min(np.where(slope > 0, (jmax - curv3_probe * Vc ** 3 - 3 * curv * Vc * A[:, None]) / slope,
+                              np.inf), 1)
+        J = np.maximum(J, fold_min(np.where(slope > 0, JERK_SHARE * jmax / slope, np.inf), 1))
+    reason = fold_argmin(per_reason, 0)
     k = np.arange(slope.shape[0])
-    joint = np.where(reason == PROGRAMMED, -1, caps[reason, k].argmin(axis=1))
+    joint = np.where(reason == PROGRAMMED, -1, fold_argmin(caps[reason, k], 1))
     return IntervalBounds(V, A, J, reason, joint)
 
 

@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.folds import fold_max
+
 if TYPE_CHECKING:
     from planner.trajectory import Trajectory
 
@@ -159,10 +161,10 @@ def _piece_peaks(c: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
         disc = np.sqrt(np.maximum(a1 * a1 - 4 * a2 * a0, 0.0))
         r1 = np.where(a2 != 0, (-a1 + disc) / (2 * a2), np.where(a1 != 0, -a0 / a1, 0.0))
         r2 = np.where(a2 != 0, (-a1 - disc) / (2 * a2), 0.0)
-    acc = np.abs(evaluate(d2, ends)).max(axis=1)
+    acc = fold_max(np.abs(evaluate(d2, ends)), 1)
     for r in (r1, r2):
         x = np.clip(np.nan_to_num(r), 0, h)
         acc = np.maximum(acc, np.abs(np.einsum("pkn,pkn->pn", d2, x[:, None, :] ** np.arange(4)[None, :, None])))
     x = h * np.linspace(0, 1, VELOCITY_SAMPLES)[None, :]
-    vel = np.abs(evaluate(d1, x)).max(axis=1)
+    vel = fold_max(np.abs(evaluate(d1, x)), 1)
     return vel, acc, jerk
