@@ -22,10 +22,13 @@ import numpy as np
 
 from planner.folds import fold_max
 from planner.hermite import piece_coefficients
-from planner.poly import coefficient_peaks, piece_peaks
+from planner.poly import PEAK_CHUNK, coefficient_peaks, derivative_scale
 from planner.timing import arrival_times
 from planner.trajectory import Trajectory
 
+#: The repair check computes the exact peaks only of pieces whose peaks' upper bound
+#: reaches a limit (:func:`_bound_ratios`); False: of every piece (the same repairs).
+SCREEN_PEAKS = True
 #: Knots of the joint trajectory are at least this far apart (s), stops excepted: on a much
 #: shorter quintic the rounding of its end states alone can exceed the jerk limit.
 KNOT_GAP = 5e-5
@@ -177,12 +180,14 @@ class Composer:
 
     def ratios(self, limits) -> np.ndarray:
         """(3, P) the largest peak / limit over the joints of velocity, acceleration and jerk of
-        each piece of the last composition (planner.poly.piece_peaks: exact per piece)."""
+        each piece of the last composition: exact (planner.poly.piece_peaks) where a piece may
+        reach a limit, else an upper bound at most 1 (:func:`_bound_ratios`), which is all the
+        repair check asks of it (it acts on ratios over 1 + 1e-6, by their exact value)."""
         cur = self.last
         traj = cur.traj
         h = np.diff(traj.breaks)
         ratios = np.empty((3, h.size))
-        fresh = None
+        at = None
         old_ratios, old_h = self._previous if self._previous is not None else (None, None)
         self._previous = None
         if old_ratios is not None:
@@ -190,17 +195,43 @@ class Composer:
             same[same] = _bits(h[same]) == _bits(old_h[cur.origin[same]])
             kept = np.flatnonzero(same)
             ratios[:, kept] = old_ratios[:, cur.origin[kept]]
-            fresh = np.flatnonzero(~same)
+            at = np.flatnonzero(~same)
             del old_ratios, old_h
-        if fresh is None:
-            peaks, at = piece_peaks(traj), slice(None)
-        else:
-            peaks, at = coefficient_peaks(traj.coeffs[fresh], h[fresh, None]), fresh
-        for row, (p, bound) in enumerate(zip(peaks, (limits.velocity, limits.acceleration, limits.jerk))):
-            ratios[row, at] = fold_max(p / bound, 1)
-        self.computed["peaks"] = h.size if fresh is None else int(fresh.size)
+        c, hh = (traj.coeffs, h[:, None]) if at is None else (traj.coeffs[at], h[at, None])
+        bounds = (limits.velocity, limits.acceleration, limits.jerk)
+        found = _bound_ratios(c, hh, bounds) if SCREEN_PEAKS else np.full((3, hh.shape[0]), np.nan)
+        exact = np.flatnonzero(~np.all(found <= 1.0, axis=0))  # (NaN: not shown below the limits)
+        if exact.size:
+            for row, (p, bound) in enumerate(zip(coefficient_peaks(c[exact], hh[exact]), bounds)):
+                found[row, exact] = fold_max(p / bound, 1)
+        ratios[:, slice(None) if at is None else at] = found
+        self.computed["peaks"] = int(exact.size)
         cur.ratios = ratios
         return ratios
+
+
+def _bound_ratios(c: np.ndarray, h: np.ndarray, bounds) -> np.ndarray:
+    """(3, k) upper bounds of each piece's peak / limit of velocity, acceleration and jerk,
+    the largest over the joints: |q⁽ʳ⁾(τ)| ≤ Σ |c_k| k!/(k−r)! h^(k−r) on [0, h] (the
+    triangle inequality; Horner of non-negative terms).  Where this is at most 1 the exact
+    peak, computed, is within rounding (~1e-15 relative) of a value below it, far inside
+    the check's 1e-6: the piece is below every limit and its exact peaks are not needed."""
+    k, K = c.shape[0], c.shape[1]
+    out = np.empty((3, k))
+    for i in range(0, k, PEAK_CHUNK):
+        a = np.abs(c[i:i + PEAK_CHUNK])
+        x = h[i:i + PEAK_CHUNK]
+        for row, (r, bound) in enumerate(zip((1, 2, 3), bounds)):
+            if r >= K:
+                out[row, i:i + PEAK_CHUNK] = 0.0
+                continue
+            scale = derivative_scale(K, r)  # k!/(k-r)! for k = r .. K-1
+            u = a[:, K - 1] * scale[-1]
+            for j in range(K - 2, r - 1, -1):
+                u *= x
+                u += a[:, j] * scale[j - r]
+            out[row, i:i + PEAK_CHUNK] = fold_max(u / bound, 1)
+    return out
 
 
 def _pieces(sp, s, st, sd, sdd, T, fresh, method: str) -> np.ndarray:

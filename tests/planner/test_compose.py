@@ -140,3 +140,37 @@ def test_dwells_are_inserted_where_the_index_says():
     holds = np.setdiff1d(np.arange(out.coeffs.shape[0]), index)
     assert out.coeffs[holds][:, 0].tolist() == [[1.0, 1.0], [3.0, 3.0]]
     assert not out.coeffs[holds][:, 1:].any()
+
+
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_screening_the_peaks_repairs_the_same_units(monkeypatch, machine):
+    # the check computes exact peaks only where their bound reaches a limit: the same plan
+    m = MACHINES[machine]
+    tools = (_tool_jacobians(m), _tool_velocity(m))
+    for seed in (3, 8):
+        jp = nctraj.compile(_raster(seed), m, topp_bound=False).joint_path
+        plans = []
+        for screen in (True, False):
+            monkeypatch.setattr(compose, "SCREEN_PEAKS", screen)
+            plans.append(plan(jp, m.limits, PlanOptions(), *tools))
+        assert plans[0].repaired.any()
+        _assert_same_plan(*plans)
+
+
+def test_peak_bounds_are_at_least_the_exact_peaks():
+    # random quintics (and cubics) of every scale, with cancelling terms: the bound of each
+    # piece's velocity, acceleration and jerk over its duration is never below the exact peak
+    rng = np.random.default_rng(9)
+    for K in (6, 4):
+        P = 20000
+        c = rng.normal(size=(P, K, 3)) * 10.0 ** rng.integers(-6, 6, (P, K, 1))
+        h = rng.uniform(1e-4, 1.0, (P, 1)) * 10.0 ** rng.integers(-3, 1, (P, 1))
+        limits = (np.ones(3), np.ones(3), np.ones(3))
+        bound = compose._bound_ratios(c, h, limits)
+        for row, peak in enumerate(coefficient_peaks(c, h)):
+            exact = peak.max(axis=1)
+            assert np.all(bound[row] >= exact * (1 - 1e-14)), K
+        # and it is tight where one term dominates: a constant velocity, acceleration, jerk
+        flat = np.zeros((1, K, 3))
+        flat[0, 1] = [2.0, -3.0, 0.5]
+        assert compose._bound_ratios(flat, np.ones((1, 1)), limits)[:, 0].tolist() == [3.0, 0.0, 0.0]
