@@ -160,7 +160,7 @@ class Composer:
         else:
             coeffs = np.empty((P,) + prev.traj.coeffs.shape[1:])
             kept = np.flatnonzero(source >= 0)
-            coeffs[kept] = prev.traj.coeffs[prev.index[source[kept]]]
+            _copy_runs(coeffs, kept, prev.traj.coeffs, prev.index[source[kept]])
             if fresh.size:  # the states only at the ends of the pieces computed afresh
                 coeffs[fresh] = _pieces(self.sp, s, st, sd, sdd, T, fresh, self.method)
         traj = Trajectory(knots_t, coeffs, jp.joint_names, line[1:])
@@ -251,6 +251,18 @@ def _pieces(sp, s, st, sd, sdd, T, fresh, method: str) -> np.ndarray:
     del d1, d2
     acc = (None, None) if method == "cubic" else (qdd[a], qdd[b])
     return piece_coefficients(T[fresh], q[a], q[b], qd[a], qd[b], *acc)
+
+
+def _copy_runs(dst: np.ndarray, at: np.ndarray, src: np.ndarray, of: np.ndarray) -> None:
+    """dst[at] = src[of], a slice per run where both step by one (any order is right): the
+    pieces taken over come in long runs between the changed units, and a slice copies
+    faster than a gather."""
+    if not at.size:
+        return
+    cut = np.flatnonzero((np.diff(at) != 1) | (np.diff(of) != 1)) + 1
+    for a, b in zip(np.concatenate([[0], cut]).tolist(), np.concatenate([cut, [at.size]]).tolist()):
+        i, j = int(at[a]), int(of[a])
+        dst[i:i + b - a] = src[j:j + b - a]
 
 
 def _same_pieces(prev: _Round, state_bits: np.ndarray, duration_bits: np.ndarray) -> np.ndarray:
