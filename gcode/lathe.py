@@ -31,6 +31,7 @@ FOOT = 0.3048
 
 
 class Lathe:
+    _spindle_last = None        # (what _spindle_state read, the state then in force): _mark_spindle
     # ------------------------------------------------------------------ modes
     def _lathe_modes(self, s, off, words, used, modes, mmodes) -> None:
         """G7/G8, G96/G97 (with S and D) and M19 (with R and P) of one block."""
@@ -76,10 +77,23 @@ class Lathe:
     def _next_row(self) -> int:
         return len(self.buf) + len(self.pending)
 
-    def _mark_spindle(self, s, off, **changes) -> SpindleState:
-        st = self._spindle_state(s, off, **changes)
-        self.spindle_rec.set(self._next_row(), st)
-        return st
+    def _mark_spindle(self, s, off, **changes) -> None:
+        """Log the spindle state of the block's moves from the next row on (every motion block
+        calls this, so a block that leaves the spindle words as they were costs one tuple):
+        the state last built is reused while everything :meth:`_spindle_state` reads is
+        unchanged (G96 reads the offsets too, so it always builds) and it is still the state
+        in force, where building it anew would only find it equal and log nothing."""
+        rec = self.spindle_rec
+        if not changes and not s.css:
+            key = (s.spindle, s.speed, s.feed, s.feed_mode, s.units, s.orient, s.orient_dir)
+            last = self._spindle_last
+            if last is not None and last[0] == key and last[1] is rec.pending_current:
+                return
+            st = self._spindle_state(s, off)
+            rec.set(self._next_row(), st)
+            self._spindle_last = (key, rec.pending_current)
+            return
+        rec.set(self._next_row(), self._spindle_state(s, off, **changes))
 
     def _g95_per_min(self, s, col) -> float:
         """Feed in program units per minute of a G95 move starting where the tool is: F times

@@ -58,11 +58,15 @@ class SpindleState:
     pass_id: int = -1
 
     def key(self) -> tuple:
-        """The fields with nan as None: states compare equal field by field, nan included."""
-        return tuple(None if isinstance(v, float) and math.isnan(v) else v
-                     for v in (getattr(self, k) for k in _FIELDS))
+        """The fields with nan as None: states compare equal field by field, nan included.
+        (``v != v`` holds exactly for a nan; the fields are spelled out: this runs per block.)"""
+        return (self.direction, _nan_none(self.speed), _nan_none(self.css), _nan_none(self.axis_x),
+                _nan_none(self.per_rev), _nan_none(self.lead), self.sync, _nan_none(self.orient),
+                self.orient_dir, self.pass_id)
 
     def __eq__(self, other) -> bool:
+        if other is self:
+            return True
         return isinstance(other, SpindleState) and self.key() == other.key()
 
     def __hash__(self) -> int:
@@ -86,6 +90,10 @@ class SpindleState:
         """What decides the spindle's own motion (not the feeds or sync words of the rows)."""
         k = self.key()
         return tuple(k[_FIELDS.index(f)] for f in ("direction", "speed", "css", "axis_x", "orient", "orient_dir"))
+
+
+def _nan_none(v):
+    return None if v != v else v
 
 
 #: Sharpness of the smooth cap of the CSS law (see css_law): the law is exact to 1e-7 once the
