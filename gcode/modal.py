@@ -8,6 +8,7 @@ valid (grbl's gcode.c discipline), so a bad block leaves the state untouched.
 from __future__ import annotations
 
 import math
+import operator
 
 from .errors import LineError
 
@@ -128,12 +129,28 @@ class ModalState:
         self.orient, self.orient_dir = 0.0, 0   # M19 R (rad), P
 
     def copy(self) -> "ModalState":
+        """A shallow copy (every block works on one and commits it): the slots' values are
+        read and written in one go by attrgetter/_SET, not one getattr/setattr pair each."""
         new = ModalState.__new__(ModalState)
-        for k in ModalState.__slots__:
-            setattr(new, k, getattr(self, k))
+        _SET(new, _GET(self))
         return new
 
     @property
     def tolerance(self) -> float:
         """Path tolerance for segments: 0 exact stop, nan machine default, else G64 P (m)."""
         return 0.0 if self.path_code in (610, 611) else self.path_tol
+
+
+_GET = operator.attrgetter(*ModalState.__slots__)
+
+
+def _setter(names):
+    """new, values -> sets every slot of ``names`` on ``new`` from ``values`` in order (one
+    tuple unpacking into the slots, compiled once from the slot names)."""
+    code = f"def set_all(new, values):\n    ({''.join(f'new.{n}, ' for n in names)}) = values\n"
+    scope: dict = {}
+    exec(code, scope)  # noqa: S102 - the text is built from the class's own slot names
+    return scope["set_all"]
+
+
+_SET = _setter(ModalState.__slots__)
