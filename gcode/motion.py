@@ -89,11 +89,16 @@ class Motion:
         """``mach`` with the axes the block leaves where they are kept exactly at the current
         machine position: the round trip through the program frame may move them by an ulp
         (a pure C move in a rotated system would get a 1e-20 m tool-tip length and feed)."""
-        groups = ((0, 1), (2,), (3,), (4,), (5,)) if rotation else tuple((k,) for k in range(6))
-        for group in groups:
-            if all(prog[k] == cur[k] for k in group):
-                for k in group:
-                    mach[k] = self.pos[k]
+        pos = self.pos
+        if rotation:                        # X and Y move together in a rotated system
+            if prog[0] == cur[0] and prog[1] == cur[1]:
+                mach[0], mach[1] = pos[0], pos[1]
+            first = 2
+        else:
+            first = 0
+        for k in range(first, 6):
+            if prog[k] == cur[k]:
+                mach[k] = pos[k]
         return mach
 
     def _feed(self, s, words, length: float, rot_len: float, col: int):
