@@ -45,6 +45,13 @@ _TOOL_CHANGE = "tool change (group 6)"
 SUPPORTED_MOTION = {0, 10, 20, 30, 50, 51, 52, 53, 800} | set(CYCLES) | LATHE_MOTION | set(PROBES)
 
 
+def _constant(b: Block) -> bool:
+    """Whether every word, G and M value of ``b`` is a number (no parameter or expression):
+    its evaluated words and codes are then the same on every run of the block."""
+    return (all(isinstance(v, float) for v, _ in b.words.values())
+            and all(isinstance(v, float) for v, _ in b.g) and all(isinstance(v, float) for v, _ in b.m))
+
+
 class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, ProbeMoves, NonModal, Motion, Lathe):
     def __init__(self, lines: list[str], filename: str, options, dialect):
         self.lines = lines
@@ -215,9 +222,16 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
     def execute(self, b: Block, line: int) -> None:
         P = self.params
         self._line = line
-        words = {k: (evaluate(v, P), c) for k, (v, c) in b.words.items()}
-        gcodes = [(code_number(evaluate(v, P), "G", c), c) for v, c in b.g]
-        mcodes = [(code_number(evaluate(v, P), "M", c), c) for v, c in b.m]
+        pre = b.prepared
+        if pre.__class__ is tuple:                  # a block of constants run before (loops)
+            words, gcodes, mcodes, grouped = pre
+            words = dict(words)                     # (the block's steps may edit its words)
+        else:
+            again, pre, grouped = pre is not None, None, None
+            b.prepared = 1
+            words = {k: (evaluate(v, P), c) for k, (v, c) in b.words.items()}
+            gcodes = [(code_number(evaluate(v, P), "G", c), c) for v, c in b.g]
+            mcodes = [(code_number(evaluate(v, P), "M", c), c) for v, c in b.m]
         assigns = []
         for kind, key, v, c in b.assigns:
             if kind == "numbered":
@@ -228,9 +242,12 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
         if not (gcodes or mcodes or words):
             self._assign(assigns)
             return
-        for k, (v, c) in words.items():
-            if math.isinf(v) or (math.isnan(v) and not self.d.flag_words):
-                raise LineError(f"{k.upper()} value is not a finite number", c)
+        if pre is None:
+            for k, (v, c) in words.items():
+                if math.isinf(v) or (math.isnan(v) and not self.d.flag_words):
+                    raise LineError(f"{k.upper()} value is not a finite number", c)
+            if again and _constant(b):              # (kept only for blocks that run again)
+                pre = b.prepared = (dict(words), gcodes, mcodes, None)
         if self.state.diameter and "x" in words:     # G7: X is a diameter (read with the mode before the line)
             words["x"] = (words["x"][0] / 2.0, words["x"][1])
         self.pending: list[tuple] = []
@@ -239,8 +256,16 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
         self.pending_params = []
         s = self.state.copy()
         off = self.off.copy()
-        modes = self._group_g(gcodes)
-        mmodes = self._group_m(mcodes)
+        if grouped is None:
+            modes = self._group_g(gcodes)
+            mmodes = self._group_m(mcodes)
+            mirror = bool(modes.keys() & _MIRRORED_GROUPS or _TOOL_CHANGE in mmodes or MODAL_STATE in mmodes)
+            if pre is not None and not any(code in self.d.event_g_codes for code, _ in gcodes):
+                # grouping is a function of the codes (and the dialect), except for the events of
+                # event G codes; the dicts are shared by the block's runs and only read
+                b.prepared = pre[:3] + ((modes, mmodes, mirror),)
+        else:
+            modes, mmodes, mirror = grouped
         self.spindle_rec.begin()
         self._block(b, line, s, off, words, modes, mmodes)
         # commit
@@ -253,7 +278,7 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
         for n, v in self.pending_params:
             self.params.mirror(n, v)
         self._assign(assigns)
-        if modes.keys() & _MIRRORED_GROUPS or _TOOL_CHANGE in mmodes or MODAL_STATE in mmodes:
+        if mirror:
             self._mirror_offsets()      # (only blocks that can change what #5161-#5400 show)
 
     def _assign(self, assigns) -> None:

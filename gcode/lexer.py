@@ -56,6 +56,9 @@ class Block:
     percent: bool = False
     text_arg: str | None = None
     fanuc: int = 0          # 98 / 99: the block holds M98 (call) or M99 (return), Fanuc style
+    #: the interpreter's own (Interpreter.execute): None before the block first runs, then 1, then
+    #: from its second run on, when every value is a number, its evaluated words, codes and grouping
+    prepared: object = field(default=None, compare=False, repr=False)
 
 
 def split_comments(raw: str) -> tuple[list[tuple[str, int]], list[tuple[str, int]]]:
