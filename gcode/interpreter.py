@@ -45,11 +45,10 @@ _TOOL_CHANGE = "tool change (group 6)"
 SUPPORTED_MOTION = {0, 10, 20, 30, 50, 51, 52, 53, 800} | set(CYCLES) | LATHE_MOTION | set(PROBES)
 
 
-def _constant(b: Block) -> bool:
-    """Whether every word, G and M value of ``b`` is a number (no parameter or expression):
-    its evaluated words and codes are then the same on every run of the block."""
-    return (all(isinstance(v, float) for v, _ in b.words.values())
-            and all(isinstance(v, float) for v, _ in b.g) and all(isinstance(v, float) for v, _ in b.m))
+def _constant(values) -> bool:
+    """Whether every (value, col) of a block's words, G or M codes is a number (no parameter
+    or expression): evaluated, they are then the same on every run of the block."""
+    return all(isinstance(v, float) for v, _ in values)
 
 
 class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, ProbeMoves, NonModal, Motion, Lathe):
@@ -223,11 +222,15 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
         P = self.params
         self._line = line
         pre = b.prepared
-        if pre.__class__ is tuple:                  # a block of constants run before (loops)
+        if pre.__class__ is tuple:                  # constant codes of a block run before (loops)
             words, gcodes, mcodes, grouped = pre
-            words = dict(words)                     # (the block's steps may edit its words)
+            check, again = words is None, False
+            if check:
+                words = {k: (evaluate(v, P), c) for k, (v, c) in b.words.items()}
+            else:
+                words = dict(words)                 # (the block's steps may edit its words)
         else:
-            again, pre, grouped = pre is not None, None, None
+            check, again, grouped = True, pre is not None, None
             b.prepared = 1
             words = {k: (evaluate(v, P), c) for k, (v, c) in b.words.items()}
             gcodes = [(code_number(evaluate(v, P), "G", c), c) for v, c in b.g]
@@ -242,12 +245,13 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
         if not (gcodes or mcodes or words):
             self._assign(assigns)
             return
-        if pre is None:
+        if check:                                   # (constant words are checked once)
             for k, (v, c) in words.items():
                 if math.isinf(v) or (math.isnan(v) and not self.d.flag_words):
                     raise LineError(f"{k.upper()} value is not a finite number", c)
-            if again and _constant(b):              # (kept only for blocks that run again)
-                pre = b.prepared = (dict(words), gcodes, mcodes, None)
+            if again and _constant(b.g) and _constant(b.m):
+                # kept only for blocks that run again: the codes, and the words when constant
+                b.prepared = (dict(words) if _constant(b.words.values()) else None, gcodes, mcodes, None)
         if self.state.diameter and "x" in words:     # G7: X is a diameter (read with the mode before the line)
             words["x"] = (words["x"][0] / 2.0, words["x"][1])
         self.pending: list[tuple] = []
@@ -260,10 +264,10 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
             modes = self._group_g(gcodes)
             mmodes = self._group_m(mcodes)
             mirror = bool(modes.keys() & _MIRRORED_GROUPS or _TOOL_CHANGE in mmodes or MODAL_STATE in mmodes)
-            if pre is not None and not any(code in self.d.event_g_codes for code, _ in gcodes):
+            if b.prepared.__class__ is tuple and not any(code in self.d.event_g_codes for code, _ in gcodes):
                 # grouping is a function of the codes (and the dialect), except for the events of
                 # event G codes; the dicts are shared by the block's runs and only read
-                b.prepared = pre[:3] + ((modes, mmodes, mirror),)
+                b.prepared = b.prepared[:3] + ((modes, mmodes, mirror),)
         else:
             modes, mmodes, mirror = grouped
         self.spindle_rec.begin()
