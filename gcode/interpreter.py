@@ -415,11 +415,11 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
         if d.any_m_code and mmodes and not modes:
             axis_letters = []                      # Marlin: words of an M-code line are its arguments
             used.update(words)
-        elif nm != 280:
+        elif nm != 280 and d.flag_words:           # (execute refused a nan word in other dialects)
             flag = next((k for k, (v, _) in words.items() if v != v), None)
             if flag:
                 raise LineError(f"{flag.upper()} word needs a number", words[flag][1])
-        if any(k in "abc" for k in words):
+        if not self.uses_rotary and ("a" in words or "b" in words or "c" in words):
             self.uses_rotary = True
         if MODAL_STATE in mmodes:
             self._modal_before(mmodes, s, off)
