@@ -59,7 +59,27 @@ class IntervalBounds:
     joint: np.ndarray
 
 
+#: Intervals bounded at once (every interval's bounds are its own; the temporaries stay cache-sized).
+BOUNDS_CHUNK = 16_384
+
+
 def interval_bounds(slope, curv, curv3, curv3_probe, curv3_peak, programmed, vmax, amax, jmax) -> IntervalBounds:
+    """Bounds of each via interval (:func:`_interval_bounds`, which gives the formulas),
+    BOUNDS_CHUNK intervals at a time: the same numbers, from cache-sized temporaries."""
+    k = slope.shape[0]
+    if k <= BOUNDS_CHUNK:
+        return _interval_bounds(slope, curv, curv3, curv3_probe, curv3_peak, programmed, vmax, amax, jmax)
+    V, A, J = np.empty(k), np.empty(k), np.empty(k)
+    reason, joint = np.empty(k, np.intp), np.empty(k, np.intp)
+    for a in range(0, k, BOUNDS_CHUNK):
+        b = slice(a, a + BOUNDS_CHUNK)
+        part = _interval_bounds(slope[b], curv[b], curv3[b], curv3_probe[b], curv3_peak[b], programmed[b],
+                                vmax, amax, jmax)
+        V[b], A[b], J[b], reason[b], joint[b] = part.V, part.A, part.J, part.reason, part.joint
+    return IntervalBounds(V, A, J, reason, joint)
+
+
+def _interval_bounds(slope, curv, curv3, curv3_probe, curv3_peak, programmed, vmax, amax, jmax) -> IntervalBounds:
     """Bounds of each via interval from its largest |q'|, |q''| per joint (k, n), its
     third derivative q''' three ways (the mean ``curv3``, the largest at the ends and
     middle ``curv3_probe``, the exact peak ``curv3_peak``) and its programmed speed

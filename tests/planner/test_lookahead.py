@@ -72,3 +72,22 @@ def test_units_run_across_joinable_row_changes_only():
     # the cap change at interval 3 still splits; the row change at junction 4 is not joinable
     assert list(planning_units(row, ib, joinable)) == [0, 0, 0, 1, 2, 3, 3]
     assert list(planning_units(row, ib)) == [0, 1, 2, 3, 4, 5, 6]
+
+
+def test_interval_bounds_in_chunks_are_the_bounds_in_one_pass(monkeypatch):
+    # every interval's bounds are its own: chunks of 7 give the one pass's bits and types
+    from planner import lookahead
+
+    rng = np.random.default_rng(21)
+    k, n = 100, 3
+    mags = [np.abs(rng.normal(size=(k, n))) * 10.0 ** rng.integers(-3, 3, (k, n)) for _ in range(5)]
+    mags[0][rng.random((k, n)) < 0.1] = 0.0  # joints that do not move on an interval
+    programmed = np.where(rng.random(k) < 0.2, np.inf, rng.uniform(0.01, 0.1, k))
+    args = (*mags, programmed, np.full(n, 1.0), np.full(n, 10.0), np.full(n, 100.0))
+    whole = lookahead.interval_bounds(*args)
+    monkeypatch.setattr(lookahead, "BOUNDS_CHUNK", 7)
+    parts = lookahead.interval_bounds(*args)
+    for name in ("V", "A", "J", "reason", "joint"):
+        a, b = getattr(whole, name), getattr(parts, name)
+        assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), name
+    assert set(whole.reason.tolist()) >= {0, 1}  # the programmed feed and a joint limit both bind somewhere
