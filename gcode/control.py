@@ -278,7 +278,8 @@ class ControlRunner:
                 return j + 1
             if evaluate(o.args[0], self.params) != 0:
                 return j + 1
-            return self._branch(flow, s, j, 0.0)
+            # a false elseif: on to the branches after it (a loop, not a call per branch: a
+            # chain of thousands of elseif is a program, not a recursion limit)
         return s.end + 1
 
 

@@ -111,3 +111,14 @@ def test_o_words_after_comments_and_line_numbers(run):
     assert xs(run, "(c1)(c2) o2 sub", "G0 X#1", "o2 endsub", "(z) o2 call [3]") == [3]
     e = error_of("(MSG,hi)o1 endwhile")
     assert e.line == 1 and "does not match an open o1 while" in e.message
+
+
+@pytest.mark.parametrize("pick", [0, 1, 2998, 2999, 3000])
+def test_a_long_elseif_chain_takes_its_true_branch(run, pick):
+    """3,000 branches (a generated program's lookup table) run as LinuxCNC's: the first true one,
+    else the else; each false elseif once went one Python call deeper (RecursionError)."""
+    lines = [f"#1 = {pick}", "o1 if [#1 EQ 0]", "G0 X1000"]
+    for i in range(1, 3000):
+        lines += [f"o1 elseif [#1 EQ {i}]", f"G0 X{i}"]
+    lines += ["o1 else", "G0 X-1", "o1 endif"]
+    assert xs(run, *lines) == [1000 if pick == 0 else -1 if pick >= 3000 else pick]
