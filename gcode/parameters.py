@@ -9,6 +9,8 @@ offsets change through G10/G92, so they cannot drift from what the motion uses.
 """
 from __future__ import annotations
 
+import itertools
+
 from .errors import LineError
 
 NUMBERED_MAX = 5602
@@ -19,6 +21,8 @@ EXISTS_LIMIT = 5602
 PREDEFINED = ("_value", "_value_returned")
 LOCAL_NUMBERED = 30
 MIRRORED = range(5161, 5401)
+_LOCALS = range(1, LOCAL_NUMBERED + 1)
+_ZEROS = itertools.repeat(0.0)
 
 
 class Parameters:
@@ -70,9 +74,9 @@ class Parameters:
     # subroutine frames ------------------------------------------------------
     def push_call(self, args: list[float]) -> None:
         """Enter a subroutine: #1-#30 saved, then set to the call's arguments."""
-        self.saved.append({i: self.numbered.get(i, 0.0) for i in range(1, LOCAL_NUMBERED + 1)})
-        for i in range(1, LOCAL_NUMBERED + 1):
-            self.numbered[i] = args[i - 1] if i <= len(args) else 0.0
+        num = self.numbered
+        self.saved.append(dict(zip(_LOCALS, map(num.get, _LOCALS, _ZEROS))))
+        num.update(zip(_LOCALS, itertools.chain(args, _ZEROS)))   # (args past #30 are dropped)
         self.frames.append({})
 
     def pop_call(self) -> None:
