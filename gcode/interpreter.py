@@ -221,6 +221,12 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
     def execute(self, b: Block, line: int) -> None:
         P = self.params
         self._line = line
+        if not (b.words or b.g or b.m):             # parameter assignments (and messages) only
+            assigns = self._evaluated_assigns(b)
+            for msg, c in b.messages:
+                self._event(line, "MSG", None, msg)
+            self._assign(assigns)
+            return
         pre = b.prepared
         if pre.__class__ is tuple:                  # constant codes of a block run before (loops)
             words, gcodes, mcodes, grouped = pre
@@ -235,16 +241,9 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
             words = {k: (evaluate(v, P), c) for k, (v, c) in b.words.items()}
             gcodes = [(code_number(evaluate(v, P), "G", c), c) for v, c in b.g]
             mcodes = [(code_number(evaluate(v, P), "M", c), c) for v, c in b.m]
-        assigns = []
-        for kind, key, v, c in b.assigns:
-            if kind == "numbered":
-                key = P.index(evaluate(key, P), c)
-            assigns.append((kind, key, evaluate(v, P), c))
+        assigns = self._evaluated_assigns(b)
         for msg, c in b.messages:
             self._event(line, "MSG", None, msg)
-        if not (gcodes or mcodes or words):
-            self._assign(assigns)
-            return
         if check:                                   # (constant words are checked once)
             for k, (v, c) in words.items():
                 if math.isinf(v) or (math.isnan(v) and not self.d.flag_words):
@@ -284,6 +283,17 @@ class Interpreter(ControlRunner, SubprogramRunner, ModalSave, SplineMoves, Probe
         self._assign(assigns)
         if mirror:
             self._mirror_offsets()      # (only blocks that can change what #5161-#5400 show)
+
+    def _evaluated_assigns(self, b: Block) -> list[tuple]:
+        """The block's parameter assignments with their numbers and values evaluated (all with
+        the parameters as they were before the line)."""
+        P = self.params
+        assigns = []
+        for kind, key, v, c in b.assigns:
+            if kind == "numbered":
+                key = P.index(evaluate(key, P), c)
+            assigns.append((kind, key, evaluate(v, P), c))
+        return assigns
 
     def _assign(self, assigns) -> None:
         for kind, key, v, c in assigns:
