@@ -5,7 +5,8 @@ numpy reduces along a short axis (the 3 or 6 joints of a (k, n) array, the probe
 ``maximum``/``minimum`` of whole slices.  Folding the slices gives the same values as
 ``x.max(axis)`` / ``x.min(axis)`` (a maximum is exact whatever the order; ±0 as numpy
 has them; NaN wherever a NaN is met, its sign bit aside) and the same index as
-``x.argmin(axis)`` (the first of equal values; the first NaN, as numpy counts NaN least).
+``x.argmin(axis)`` / ``x.argmax(axis)`` (the first of equal values; the first NaN, as
+numpy counts NaN least for argmin and greatest for argmax).
 """
 from __future__ import annotations
 
@@ -45,6 +46,19 @@ def fold_argmin(x, axis: int = -1) -> np.ndarray:
     for i in range(1, x.shape[0]):
         part = x[i]
         take = (part < best) | (np.isnan(part) & ~np.isnan(best))
+        np.copyto(best, part, where=take)
+        index[take] = i
+    return index
+
+
+def fold_argmax(x, axis: int = -1) -> np.ndarray:
+    """``np.argmax(x, axis)``: the first index of the greatest value along ``axis``, a NaN greatest."""
+    x = _slices(x, axis)
+    best = x[0].copy()
+    index = np.zeros(best.shape, np.intp)
+    for i in range(1, x.shape[0]):
+        part = x[i]
+        take = (part > best) | (np.isnan(part) & ~np.isnan(best))
         np.copyto(best, part, where=take)
         index[take] = i
     return index

@@ -13,7 +13,7 @@ ALLOWED = {
     "gcode": set(),
     "ik": {"gcode"},
     "planner": {"gcode", "ik"},
-    "verify": {"gcode", "ik", "planner.trajectory", "planner.poly"},
+    "verify": {"gcode", "ik", "planner.trajectory", "planner.poly", "planner.folds"},
     "servo": {"gcode", "ik", "planner"},
     "sim": {"gcode", "ik", "planner", "servo"},
     "nctraj": set(STAGES),

@@ -1,11 +1,11 @@
-"""planner.folds gives numpy's max, min and argmin along an axis: every combination of
+"""planner.folds gives numpy's max, min, argmin and argmax along an axis: every combination of
 signed zeros, infinities, NaN and subnormals, short and long, on every axis."""
 import itertools
 
 import numpy as np
 import pytest
 
-from planner.folds import fold_argmin, fold_max, fold_min
+from planner.folds import fold_argmax, fold_argmin, fold_max, fold_min
 
 SPECIAL = [-0.0, 0.0, 1.0, -1.0, np.inf, -np.inf, np.nan, -np.nan, 5e-324]
 
@@ -26,6 +26,7 @@ def test_folds_are_numpys_reductions_on_every_special_value(n, repeat):
         _same(fold_min(x, axis), x.min(axis=axis))
         _same(fold_max(x, axis, initial=0.0), x.max(axis=axis, initial=0.0))
         assert np.array_equal(fold_argmin(x, axis), x.argmin(axis=axis))
+        assert np.array_equal(fold_argmax(x, axis), x.argmax(axis=axis))
 
 
 def test_folds_on_random_three_dimensional_arrays():
@@ -37,6 +38,7 @@ def test_folds_on_random_three_dimensional_arrays():
         _same(fold_max(x, axis), x.max(axis=axis))
         _same(fold_min(x, axis), x.min(axis=axis))
         assert np.array_equal(fold_argmin(x, axis), x.argmin(axis=axis))
+        assert np.array_equal(fold_argmax(x, axis), x.argmax(axis=axis))
 
 
 def test_an_empty_axis_is_refused_like_numpy():
