@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.folds import fold_argmax, fold_max, fold_min
 from planner.poly import LEBESGUE, NODES, derivative_in_u, roots_in_unit_interval
 from planner.trajectory import Trajectory
 
@@ -88,11 +89,13 @@ def check_order(traj: Trajectory, r: int, lo: np.ndarray, hi: np.ndarray) -> Ord
         checked += x.shape[0] * x.shape[1]
         end[a:b] = x[:, -1]  # (NODES ends at 1)
         dev = np.abs(x - centre)  # (centre is 0 but for positions)
-        arg = dev.argmax(axis=1)[:, None]
+        # (over the few nodes by folds of whole slices: numpy reduces a short middle axis one
+        # tiny row at a time; the same values and indices, planner.folds)
+        arg = fold_argmax(dev, axis=1)[:, None]
         node_max = np.take_along_axis(dev, arg, 1)[:, 0]  # (p, n) the largest deviation at the nodes
         worst[a:b] = node_max
         worst_x[a:b] = np.take_along_axis(x, arg, 1)[:, 0]
-        x_max, x_min = x.max(axis=1), x.min(axis=1)
+        x_max, x_min = fold_max(x, axis=1), fold_min(x, axis=1)
         over[a:b] = _over_at_nodes(x, x_max, x_min, lo, hi)
         if K - r - 1 >= 2:  # the derivative can be extreme inside the piece
             # pieces that could reach a limit, or pass the largest value seen so far (so the peak is exact)
