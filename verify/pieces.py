@@ -85,7 +85,7 @@ def check_order(traj: Trajectory, r: int, lo: np.ndarray, hi: np.ndarray) -> Ord
     for a in range(0, P, CHUNK):
         b = min(a + CHUNK, P)
         d = derivative_in_u(traj.coeffs[a:b], T[a:b], r)           # (p, K - r, n) in u = τ/T
-        x = np.einsum("pkn,uk->pun", d, powers)                    # (p, nodes, n)
+        x = np.matmul(powers, d)                                   # (p, nodes, n)
         checked += x.shape[0] * x.shape[1]
         end[a:b] = x[:, -1]  # (NODES ends at 1)
         dev = np.abs(x - centre)  # (centre is 0 but for positions)
