@@ -18,9 +18,14 @@ def damped_pinv(J: np.ndarray, epsilon: float = EPSILON, lambda_max: float = LAM
 
     A square J whose sigma_min (from the eigenvalues of JᵀJ) is clear of ``epsilon``
     needs no damping: its inverse is J⁻¹ (a batched inverse, cheaper than the SVD);
-    the others take the batched SVD.
+    the others take the batched SVD.  Where every J is the same matrix, it is inverted once
+    and the (read-only) result broadcast: LAPACK inverts each matrix of a batch alone, so
+    the values are those of the batch.
     """
     k, m, n = J.shape
+    if k > 1 and (J == J[0]).all():  # one Jacobian for all (a Cartesian machine): its inverse once
+        Jp, sigma_min = damped_pinv(J[:1], epsilon, lambda_max)
+        return np.broadcast_to(Jp, (k, n, m)), np.repeat(sigma_min, k)
     if m != n:
         return _svd_pinv(J, epsilon, lambda_max)
     lam = np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0]
