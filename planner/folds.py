@@ -40,25 +40,23 @@ def fold_min(x, axis: int = -1) -> np.ndarray:
 
 def fold_argmin(x, axis: int = -1) -> np.ndarray:
     """``np.argmin(x, axis)``: the first index of the least value along ``axis``, a NaN least."""
-    x = _slices(x, axis)
-    best = x[0].copy()
-    index = np.zeros(best.shape, np.intp)
-    for i in range(1, x.shape[0]):
-        part = x[i]
-        take = (part < best) | (np.isnan(part) & ~np.isnan(best))
-        np.copyto(best, part, where=take)
-        index[take] = i
-    return index
+    return _fold_arg(x, axis, np.less)
 
 
 def fold_argmax(x, axis: int = -1) -> np.ndarray:
     """``np.argmax(x, axis)``: the first index of the greatest value along ``axis``, a NaN greatest."""
+    return _fold_arg(x, axis, np.greater)
+
+
+def _fold_arg(x, axis: int, beats) -> np.ndarray:
+    """The first index along ``axis`` of the value no other ``beats`` (np.less, np.greater);
+    the first NaN wins over any number, as numpy's argmin and argmax count it."""
     x = _slices(x, axis)
     best = x[0].copy()
     index = np.zeros(best.shape, np.intp)
     for i in range(1, x.shape[0]):
         part = x[i]
-        take = (part > best) | (np.isnan(part) & ~np.isnan(best))
+        take = beats(part, best) | (np.isnan(part) & ~np.isnan(best))
         np.copyto(best, part, where=take)
         index[take] = i
     return index
