@@ -256,13 +256,16 @@ class DaskEngine:
 
             if self.scheduler.startswith("local:"):
                 n = int(self.scheduler.split(":", 1)[1])
-                # allowed-failures 0: a pair whose worker dies is that pair's result, as on the pool.
+                # allowed-failures 0: a pair whose worker dies is that pair's result, as on the pool;
+                # worker-saturation 1.0: a worker holds only the pair it computes (Dask's default 1.1
+                # queues a second one on a single-threaded worker, and that pair died with it)
                 # MALLOC_TRIM_THRESHOLD_ unset: the nanny's 64 KiB makes glibc hand every freed numpy
                 # temporary back to the OS and fault it in again on the next one
                 # the cluster's threads and worker processes are started with SIGINT blocked: Ctrl-C is
                 # ours to answer (the workers printed tracebacks and warnings for it)
                 def start():
                     with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                                          "distributed.scheduler.worker-saturation": 1.0,
                                           "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
                         # (port 0 and no dashboard: the scheduler's HTTP server otherwise takes 8787 and
                         # warns on the terminal when another cluster has it)
