@@ -164,7 +164,7 @@ def execute(it, s, off, words, used, col) -> None:
     if s.feed_mode == 930:
         raise LineError(f"{name}: canned cycles cannot run in inverse time feed mode (G93)", col)
     if s.feed <= 0:
-        raise LineError(f"{name} needs a feed rate: no F word has been given", col)
+        raise LineError(f"{name} needs a feed rate: the feed is zero (no F word yet, or F0)", col)
     entering = it.state.motion != code
     nletter = AXES[n]
     if "r" in words:

@@ -112,7 +112,7 @@ class Motion:
             duration = 60.0 / f
             return ((length if length > 0 else rot_len) / duration, duration)
         if s.feed <= 0:
-            raise LineError(f"{code_name('G', s.motion)} needs a feed rate: no F word has been given"
+            raise LineError(f"{code_name('G', s.motion)} needs a feed rate: the feed is zero (no F word yet, or F0)"
                             if s.feed == 0 else "feed rate must be positive", col)
         if s.feed_mode == 950:
             if s.speed <= 0:

@@ -27,7 +27,7 @@ class ProbeMoves:
         if mach == self.pos:
             raise LineError(f"{name}: the programmed point is the current point", col)
         if s.feed_mode != 930 and s.feed <= 0:
-            raise LineError(f"{name} needs a feed rate: no F word has been given", col)
+            raise LineError(f"{name} needs a feed rate: the feed is zero (no F word yet, or F0)", col)
         self._event(self._line, name, None, f"probe move ({_TARGET[s.motion]}), contact not simulated: "
                     "runs to the programmed point, #5061-#5069 = that point, #5070 = 1", pending=True)
         self._linear_to(s, mach, words, col)
