@@ -225,8 +225,11 @@ def _read_npz(path: Path, joint_names) -> Trajectory:
             breaks, coeffs = np.asarray(z["breaks"], float), np.asarray(z["coeffs"], float)
             names, line = [str(x) for x in np.atleast_1d(z["joint_names"])], np.asarray(z["line"])
     except (ValueError, KeyError, OSError, EOFError) as err:
+        why = str(err)
+        if "pickle" in why:  # (numpy's advice to load it unsafely is not ours to give)
+            why = "it holds pickled Python objects, which are never loaded"
         raise TrajectoryFileError(f"{path}: not an nctraj .npz trajectory (arrays breaks, coeffs, "
-                                  f"joint_names, line): {err}") from None
+                                  f"joint_names, line): {why}") from None
     if breaks.ndim != 1 or coeffs.ndim != 3 or coeffs.shape[0] != breaks.size - 1 or coeffs.shape[0] < 1 \
             or coeffs.shape[2] != len(names) or line.shape != (coeffs.shape[0],):
         raise TrajectoryFileError(f"the arrays do not fit together: breaks {breaks.shape}, coeffs {coeffs.shape} "

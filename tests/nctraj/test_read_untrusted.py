@@ -145,3 +145,20 @@ def test_npz_nan_reorder_and_absurd_end_time(tmp_path, compiled):
     np.savez(long, breaks=b, coeffs=tr.coeffs, joint_names=np.array(tr.joint_names), line=tr.line)
     r = verify_cli(long)
     assert r.exit_code == 1 and "longer than" in r.output
+
+
+class _Payload:
+    """An object whose unpickling would run code: it must never be loaded."""
+
+    def __reduce__(self):
+        return (print, ("unpickled!",))
+
+
+def test_an_npz_of_pickled_objects_is_refused_unloaded(tmp_path, compiled, capfd):
+    tr = compiled.trajectory
+    bad = tmp_path / "pickled.npz"
+    np.savez(bad, breaks=tr.breaks, coeffs=tr.coeffs, joint_names=np.array([_Payload()] * 3, dtype=object),
+             line=tr.line)
+    r = verify_cli(bad)
+    assert r.exit_code == 1 and "it holds pickled Python objects, which are never loaded" in r.output
+    assert "allow_pickle" not in r.output and "unpickled!" not in r.output + capfd.readouterr().out
