@@ -221,17 +221,15 @@ def compile_program(program: gcode.Program, machine, options: CompileOptions = C
                 job.cancel()
         raise PlanError(str(err), line=err.line) from None
     progress("checking limits, feed and path")
-    # the checks compute in three more processes: the limit check's kinematic part and its torque,
-    # and the program's checks (feed, path, stock); they share nothing, and in threads the GIL
-    # would serialise them.  (On two cores this also shares the work evenly: the TOPP bounds and
-    # the checks about as much as this process's IK and plan.)
+    # the limit check computes in two more processes beside the program's checks, its kinematic
+    # part and its torque: they share nothing, and in threads the GIL would serialise them
     traj = planned.trajectory
     lims, torque = joint_limits(machine, traj), machine_torque(machine)
     kinematics = Background(check_kinematics, traj, lims)
     torques = Background(check_torque, traj, lims, torque, machine.servo_rate) if checks_torque(lims, torque) else None
-    checks = Background(check_program, traj, machine, resynced, stock)
+    checks = check_program(traj, machine, resynced, stock)
     report = kinematics.result() if torques is None else with_torque_check(kinematics.result(), torques.result())
-    report = report.with_program(checks.result())
+    report = report.with_program(checks)
     report = report.with_notes(program.notes())
     bound = None
     if topp is not None:
