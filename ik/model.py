@@ -442,12 +442,7 @@ def _turn_about_axis(j: int, sign: float, q: np.ndarray, qd: np.ndarray, x: np.n
     j1, j2 = (j + 1) % 3, (j + 2) % 3
     np.multiply(x[j2], qd, out=tmp)
     np.multiply(x[j1], qd, out=tmp2)
-    if sign > 0:
-        u[j1] -= tmp
-        u[j2] += tmp2
-    else:
-        u[j1] += tmp
-        u[j2] -= tmp2
+    _cross_add(u, j1, j2, sign, tmp, tmp2)
     c, s = np.cos(q), np.sin(q)
     omc = 1.0 - c
     for v in (x, u):
@@ -455,15 +450,21 @@ def _turn_about_axis(j: int, sign: float, q: np.ndarray, qd: np.ndarray, x: np.n
         np.multiply(v[j1], s, out=tmp2)
         v[j1] *= c
         v[j2] *= c
-        if sign > 0:
-            v[j1] -= tmp
-            v[j2] += tmp2
-        else:
-            v[j1] += tmp
-            v[j2] -= tmp2
+        _cross_add(v, j1, j2, sign, tmp, tmp2)
         np.multiply(v[j], omc, out=tmp)
         v[j] *= c
         v[j] += tmp
+
+
+def _cross_add(v: np.ndarray, j1: int, j2: int, sign: float, a: np.ndarray, b: np.ndarray) -> None:
+    """v[j1] -= sign·a and v[j2] += sign·b in place: the rows of (sign e_j) × w added, with
+    w_j2 in ``a`` and w_j1 in ``b`` (subtracting instead of multiplying by -1: the same bits)."""
+    if sign > 0:
+        v[j1] -= a
+        v[j2] += b
+    else:
+        v[j1] += a
+        v[j2] -= b
 
 
 def _rotations(a: np.ndarray, angle: np.ndarray) -> np.ndarray:
