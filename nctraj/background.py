@@ -26,6 +26,8 @@ import sys
 import threading
 import time
 
+from gcode.parallel import serial
+
 #: False inside :func:`inline`: every Background runs its function when asked for the result.
 FORK = True
 #: When a list (a benchmark sets it), every Background answered appends a :class:`Timing`.
@@ -47,11 +49,13 @@ class Timing:
 
 @contextlib.contextmanager
 def inline():
-    """Run every Background started in this block in this process."""
+    """Run every Background started in this block in this process, and every chunk map of the
+    stages in its calling thread (gcode.parallel.serial)."""
     global FORK
     before, FORK = FORK, False
     try:
-        yield
+        with serial():
+            yield
     finally:
         FORK = before
 

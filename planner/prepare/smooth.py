@@ -49,6 +49,7 @@ import numpy as np
 from scipy.linalg import solveh_banded
 
 from gcode.geometry import ArcGeometry
+from gcode.parallel import parallel_map
 from gcode.toolpath import ARC, LINEAR, Toolpath
 from planner.prepare.blend import MAX_TURN
 
@@ -223,9 +224,12 @@ def _fit(tp, runs, junction, forced, budget, length, d, t_in, t_out) -> _Fit:
     # the chord-length parameters come from one running sum over all fitted rows, as one system would
     # take them (the sum's rounding then does not depend on where the chunks end)
     before = np.concatenate([[0.0], np.cumsum(length[inside])])[np.concatenate([[0], ends])[bounds[:-1]]]
-    parts = [_fit_chunk(tp, runs_in[i:j], start_t[i:j], end_t[i:j], start_fixed[i:j], end_fixed[i:j],
-                        budget, length, big, n, float(c0))
-             for i, j, c0 in zip(bounds[:-1].tolist(), bounds[1:].tolist(), before)]
+    def chunk(part):  # (the chunks share nothing: they run on threads, gcode.parallel)
+        i, j, c0 = part
+        return _fit_chunk(tp, runs_in[i:j], start_t[i:j], end_t[i:j], start_fixed[i:j], end_fixed[i:j],
+                          budget, length, big, n, float(c0))
+
+    parts = parallel_map(chunk, zip(bounds[:-1].tolist(), bounds[1:].tolist(), before))
     run_base = np.concatenate([[0], np.cumsum([p.runs.shape[0] for p in parts])[:-1]])
     cat = np.concatenate
     return _Fit(runs=runs_in, bad=cat([p.bad for p in parts]), worst_junction=cat([p.worst_junction for p in parts]),

@@ -57,6 +57,16 @@ def test_inside_inline_it_runs_here_and_forks_again_after():
         assert job.result()[0] == 25
 
 
+def test_inside_inline_the_stages_chunks_run_in_one_thread():
+    """A batch worker keeps its core busy with its pair: no threads for the chunks (gcode.parallel)."""
+    from gcode import parallel
+    from nctraj import background
+
+    with background.inline():
+        assert not parallel.THREADS
+    assert parallel.THREADS
+
+
 def _daemon_child(outbox):
     job = Background(_square_and_pid, 6)
     outbox.send((job.process is None, job.result() == (36, os.getpid())))

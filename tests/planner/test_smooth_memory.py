@@ -6,6 +6,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
+from gcode import parallel
 import planner.prepare.smooth as smooth
 from tests.planner.test_smooth import noisy_curve, polyline
 
@@ -34,7 +35,11 @@ def _smoothed(tp, chunk, monkeypatch):
     return out, peak
 
 
-def test_chunked_fit_equals_one_system(raster, monkeypatch):
+@pytest.mark.parametrize("threads", [True, False], ids=["threads", "serial"])
+def test_chunked_fit_equals_one_system(raster, monkeypatch, threads):
+    """The chunks fitted side by side on threads (gcode.parallel) or one after another."""
+    monkeypatch.setattr(parallel, "THREADS", threads)
+    monkeypatch.setattr(parallel, "workers", lambda: 2)  # two threads even on one core
     one, _ = _smoothed(raster, 10 ** 9, monkeypatch)
     assert np.count_nonzero(one.kind != raster.kind) > len(raster) // 2  # most moves were smoothed
     for chunk in (700, 5000):
