@@ -13,6 +13,7 @@ from typing import Callable
 import numpy as np
 
 from gcode.geometry import SegmentGeometry
+from gcode.parallel import parallel_map
 from planner.folds import fold_max
 from planner.trajectory import Trajectory
 
@@ -29,13 +30,16 @@ def path_deviation(traj: Trajectory, via_times: np.ndarray, rows: np.ndarray,
     """(m-1,) largest distance of the tool from the programmed segment ``rows[i]``
     (line or arc) between via points i and i+1 (m), probed at PROBES of the segment's time."""
     out = np.empty(via_times.size - 1)
-    for i in range(0, out.size, CHUNK):  # each segment's deviation is its own: a chunk at a time
+
+    def chunk(i):  # each segment's deviation is its own: a chunk at a time, side by side (gcode.parallel)
         k = min(CHUNK, out.size - i)
         t0, t1 = via_times[i:i + k], via_times[i + 1:i + k + 1]
         t = (t0[:, None] + (t1 - t0)[:, None] * PROBES[None, :]).ravel()
         tip = tool_position(traj.evaluate(t))
         out[i:i + k] = fold_max(geometry.distance(tip, np.repeat(rows[i:i + k], PROBES.size)).reshape(
             t0.size, PROBES.size), 1)
+
+    parallel_map(chunk, range(0, out.size, CHUNK))
     return out
 
 

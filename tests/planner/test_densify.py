@@ -65,3 +65,24 @@ def test_a_blend_row_keeps_what_its_corner_tolerance_leaves():
     half = np.deg2rad(15)                                          # half a line: the arc stays well inside
     used = 0.005 / np.tan(half) * (1 / np.cos(half) - 1)
     assert big.tolerance[1] == pytest.approx(1.0 - used)
+
+
+@pytest.mark.parametrize("threads", [True, False], ids=["threads", "serial"])
+def test_chunked_deviation_equals_one_chunk(monkeypatch, threads):
+    """The via segments are measured CHUNK at a time, side by side on threads (gcode.parallel) or
+    one after another: each segment's deviation is the one of a single chunk, bit for bit."""
+    import planner.densify as densify
+    from gcode import parallel
+
+    r = 0.01
+    tp = quarter_circle(r)
+    rng = np.random.default_rng(5)
+    wobble = _Along(lambda t: (r + 1e-5 * np.sin(37 * t))[:, None] * np.stack([np.cos(t), np.sin(t), 0 * t], 1))
+    times = np.sort(np.concatenate([[0.0, np.pi / 2], rng.uniform(0, np.pi / 2, 2_000)]))
+    rows = np.zeros(times.size - 1, int)
+    one = path_deviation(wobble, times, rows, lambda q: q, SegmentGeometry(tp))
+    assert one.max() > 5e-6  # the wobble is measured
+    monkeypatch.setattr(densify, "CHUNK", 97)
+    monkeypatch.setattr(parallel, "THREADS", threads)
+    monkeypatch.setattr(parallel, "workers", lambda: 2)
+    assert np.array_equal(path_deviation(wobble, times, rows, lambda q: q, SegmentGeometry(tp)), one)
