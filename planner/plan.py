@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcode.errors import InputError
+from gcode.parallel import parallel_map
 from ik.jointpath import JointLimits, JointPath
 from planner.compose import KNOT_GAP, Composer, thin_knots  # noqa: F401 (KNOT_GAP, thin_knots: re-exported)
 from planner.guard import DurationError, check_duration
@@ -140,7 +141,7 @@ def _interval_magnitudes(sp: PathSpline) -> tuple[np.ndarray, ...]:
 #: Points inside each interval (fractions of it) where the tool's speed per unit of s is probed.
 TOOL_PROBES = (0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
 #: Intervals per chunk of tool Jacobians (bounds memory on long programs).
-TOOL_CHUNK = 50_000
+TOOL_CHUNK = 32_768
 
 
 def tool_stretch(sp: PathSpline, jacobians, moving: np.ndarray, velocity=None) -> np.ndarray:
@@ -159,11 +160,12 @@ def tool_stretch(sp: PathSpline, jacobians, moving: np.ndarray, velocity=None) -
     h = np.diff(sp.s)
     out = np.ones(h.size)
     fixed = np.asarray(jacobians)[:3] if isinstance(jacobians, np.ndarray) and velocity is None else None
-    for a in range(0, h.size, TOOL_CHUNK):
+
+    def chunk(a):  # intervals a .. a + TOOL_CHUNK - 1 into their own entries of ``out``
         k = np.arange(a, min(a + TOOL_CHUNK, h.size))
         k = k[moving[k]]
         if not k.size:
-            continue
+            return
         c = np.ascontiguousarray(sp.coeffs[k].transpose(1, 0, 2))  # (6, k, n): contiguous powers
         c5 = [5 * c[5], 4 * c[4], 3 * c[3], 2 * c[2]]
         hk, peak = h[k], np.ones(k.size)
@@ -189,6 +191,8 @@ def tool_stretch(sp: PathSpline, jacobians, moving: np.ndarray, velocity=None) -
             # |v| as numpy.linalg.norm has it: the square root of the row sums of squares
             np.fmax(peak, np.sqrt(np.add.reduce(v * v, axis=1)), out=peak)
         out[k] = np.fmax(out[k], peak)
+
+    parallel_map(chunk, range(0, h.size, TOOL_CHUNK))  # (the chunks share nothing: gcode.parallel)
     return out
 
 

@@ -133,3 +133,26 @@ def test_tool_positions_of_the_deviation_probes_are_the_machines(name):
     m = load_machine(name)
     q = m.home + np.random.default_rng(8).uniform(-0.3, 0.3, (200, len(m.home)))
     np.testing.assert_allclose(_tool_position(m)(q), m.tool_position(q), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("threads", [True, False], ids=["threads", "serial"])
+def test_tool_stretch_in_chunks_is_the_one_chunk_factor(monkeypatch, threads):
+    # the probes run TOOL_CHUNK intervals at a time, side by side on threads (gcode.parallel) or
+    # one after another: every interval's factor is the one-chunk factor, bit for bit
+    import planner.plan as plan_module
+    from gcode import parallel
+    from nctraj.pipeline import _tool_jacobians, _tool_velocity
+    from planner.path_spline import path_spline
+
+    m = load_machine("ur5")
+    rng = np.random.default_rng(11)
+    q = m.home + np.cumsum(rng.uniform(-2e-3, 2e-3, (400, 6)), axis=0)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(m.tool_position(q), axis=0), axis=1))])
+    sp = path_spline(q, np.gradient(q, s, axis=0), s)
+    moving = rng.uniform(size=399) > 0.1
+    one = plan_module.tool_stretch(sp, _tool_jacobians(m), moving, _tool_velocity(m))
+    assert one.max() > 1.0 and np.all(one[~moving] == 1.0)
+    monkeypatch.setattr(plan_module, "TOOL_CHUNK", 37)
+    monkeypatch.setattr(parallel, "THREADS", threads)
+    monkeypatch.setattr(parallel, "workers", lambda: 2)
+    assert np.array_equal(plan_module.tool_stretch(sp, _tool_jacobians(m), moving, _tool_velocity(m)), one)
