@@ -47,6 +47,7 @@ class ControlFlow:
         self.programs: dict[str, list[int]] = {}
         self.loops: list[Structure] = []
         self.endless: dict[int, bool] = {}     # while/do start -> nothing in it can leave it
+        self.same_passes: dict = {}  # repeat start (M98: subprogram start, M99) -> every pass runs alike
         self.add_region(owords)
 
     def add_region(self, owords: dict[int, OWord]) -> None:
@@ -144,12 +145,13 @@ class Frame:
     """
 
     __slots__ = ("ret", "label", "repeats", "kind", "call_pc", "loops_left", "start", "site",
-                 "modal", "autorestore")
+                 "modal", "autorestore", "passes")
 
     def __init__(self, ret: int, label: str, kind: str = "sub", call_pc: int = -1, site: int = 0):
         self.ret, self.label, self.repeats = ret, label, {}
         self.kind, self.call_pc, self.site = kind, call_pc, site
         self.loops_left, self.start = 0, -1
+        self.passes = None  # M98 L: [segments at this pass's start, the last pass's segments]
         self.modal, self.autorestore = None, False
 
 
@@ -218,12 +220,17 @@ class ControlRunner:
             count = evaluate(o.args[0], P)
             if count < 1:
                 return s.end + 1
-            repeats[pc] = int(count)
+            repeats[pc] = [int(count), self._segments(), -1]  # passes left, segments at this pass's start, last pass's
             return pc + 1
         if kw == "endrepeat":
-            left = repeats.get(s.start, 1) - 1
+            state = repeats.get(s.start) or [1, self._segments(), -1]
+            left = state[0] - 1
             if left > 0:
-                repeats[s.start] = left
+                made = self._segments()
+                per_pass = made - state[1]
+                if per_pass > 0 and per_pass == state[2]:
+                    self._check_repeat_budget(flow, s, left, per_pass, made)
+                state[:] = [left, made, per_pass]
                 self._loop_tick(pc, frames)
                 return s.start + 1
             repeats.pop(s.start, None)
@@ -254,6 +261,32 @@ class ControlRunner:
             raise LineError(f"o{s.label} {s.keyword} is an endless loop: its condition is the constant "
                             f"{o.args[0]:g} and nothing inside it leaves it (no break, return, call or M2/M30); "
                             "a program that never ends has no trajectory", o.col)
+
+    def _check_repeat_budget(self, flow: ControlFlow, s: Structure, left: int, per_pass: int, made: int) -> None:
+        """LineError at the repeat line when its passes still to run would take the program past
+        the motion budget, said at once rather than minutes later when it is reached.  Only for
+        a body whose every pass runs the same blocks with the same words: no O-word, M98/M99,
+        program end or % inside, and no parameter set in it; its last two passes made the same
+        ``per_pass`` segments, so each pass left makes that many too."""
+        budget = self.opt.max_segments
+        if made + left * per_pass <= budget:
+            return
+        same = flow.same_passes.get(s.start)
+        if same is None:
+            same = flow.same_passes[s.start] = all(self._same_each_pass(self.block(i))
+                                                   for i in range(s.start + 1, s.end))
+        if same:
+            raise self.error(f"o{s.label} repeat would make {made + left * per_pass:,} toolpath segments "
+                             f"({per_pass:,} in each of its {left:,} passes still to run), more than the "
+                             f"{budget:,} a compile takes: raise the budget with --max-segments N",
+                             s.start + 1, flow.owords[s.start].col)
+
+    @staticmethod
+    def _same_each_pass(b) -> bool:
+        """Whether block ``b`` does the same on every pass of a loop around it: it sets no parameter,
+        has no O-word and neither calls, returns nor ends the program."""
+        return not (b.assigns or b.oword is not None or b.percent or b.fanuc
+                    or any(not isinstance(v, float) or round(v) in PROGRAM_ENDS for v, _ in b.m))
 
     @staticmethod
     def _may_leave(b, owner: Structure | None, loop: Structure) -> bool:

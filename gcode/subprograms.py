@@ -139,6 +139,7 @@ class SubprogramRunner:
                 return self._main_m99(pc, col)
             f = frames[-1]
             if f.loops_left > 0:                     # M98 L: the next pass, a fresh call frame
+                self._check_m98_budget(flow, f, pc)
                 f.loops_left -= 1
                 P.pop_frame()
                 P.push_frame()
@@ -166,6 +167,7 @@ class SubprogramRunner:
         P.push_frame()
         f = Frame(pc + 1, label, "m98", pc, self._site(frames, pc))
         f.loops_left, f.start = loops - 1, target
+        f.passes = [self._segments(), -1]           # segments at this pass's start, the last pass's
         frames.append(f)
         return target + 1
 
@@ -187,6 +189,28 @@ class SubprogramRunner:
             raise LineError(f"M98 P{label} calls o{label} sub: an o-sub is called with "
                             f"o{label} call (LinuxCNC refuses mixing the styles)", col)
         return found.start
+
+    def _check_m98_budget(self, flow, f, pc: int) -> None:
+        """LineError at the M98 line when the passes of its L still to run would take the program
+        past the motion budget (ControlRunner._check_repeat_budget: the same rule as a repeat's,
+        for a subprogram whose blocks up to this M99 set no parameter and hold no O-word or call)."""
+        made = self._segments()
+        per_pass = made - f.passes[0]
+        same_as_last = per_pass > 0 and per_pass == f.passes[1]
+        f.passes = [made, per_pass]
+        total = made + f.loops_left * per_pass
+        if not same_as_last or total <= self.opt.max_segments:
+            return
+        key = (f.start, pc)
+        same = flow.same_passes.get(key)
+        if same is None:
+            same = flow.same_passes[key] = all(self._same_each_pass(self.block(i)) for i in range(f.start + 1, pc))
+        if same:
+            call = self.block(f.call_pc)
+            col = next(c for v, c in call.m if v == 98.0)
+            raise self.error(f"M98 P{f.label} L would make {total:,} toolpath segments ({per_pass:,} in each of "
+                             f"its {f.loops_left:,} passes still to run), more than the {self.opt.max_segments:,} "
+                             "a compile takes: raise the budget with --max-segments N", f.call_pc + 1, col)
 
     def _main_m99(self, pc: int, col: int, code: str = "M99") -> int:
         """M99 in the main program (Mach3: M47): rewind to its first line, an endless program.

@@ -84,6 +84,34 @@ def test_a_constant_loop_left_by_break_or_program_end_runs(run):
     assert xs(run, *sub) == [1, 2]  # (a call may end the program: not refused)
 
 
+@pytest.mark.parametrize("lines, line, per_pass, total", [
+    (("G0 X0", "G91", "o1 repeat [1000000000]", "G1 X0.001 F100", "o1 endrepeat"), 3, 1, 1_000_000_000),
+    (("G0 X0", "o7 repeat [40000]", "G1 X1 F100", "G2 X0 I-0.5", "(MSG, pass)", "o7 endrepeat"), 2, 2, 80_000),
+])
+def test_a_repeat_past_the_motion_budget_is_refused_at_once(lines, line, per_pass, total):
+    """A repeat whose passes all do the same (no parameter set, no O-word inside) is refused
+    after two passes when the passes left would go past the budget, not when it is reached.
+    (G0 X0 from X0 makes no segment: the passes make them all.)"""
+    e = error_of(*lines, max_segments=50_000)
+    assert e.line == line and "repeat would make" in e.message, e.message
+    assert f"{total:,} toolpath segments ({per_pass:,} in each" in e.message
+
+
+def test_a_repeat_within_the_budget_or_unlike_passes_runs_to_it(run):
+    # at the budget exactly: it runs
+    import gcode
+
+    text = "G0 X1\nG91\no1 repeat [99]\nG1 X0.001 F100\no1 endrepeat\n"
+    assert len(gcode.parse(text, options=gcode.ParseOptions(max_segments=100)).toolpath) == 100
+    # passes that set a parameter may differ: the budget itself stops them, at the line that reached it
+    e = error_of("#1 = 0", "o1 repeat [1000]", "#1 = [#1 + 1]", "G1 X#1 F100", "o1 endrepeat", max_segments=50)
+    assert "made more than 50 toolpath segments" in e.message and e.line == 2
+    # a break may leave it: not predicted either
+    e = error_of("o1 repeat [1000]", "G1 X1 F100", "G1 X0", "o2 if [#5400 LT 0]", "o1 break", "o2 endif",
+                 "o1 endrepeat", max_segments=50)
+    assert "made more than 50 toolpath segments" in e.message
+
+
 @pytest.mark.parametrize("lines, line, text", [
     (("o1 if [1]", "o2 endif"), 2, "does not match"),
     (("o1 if [1]",), 1, "never closed"),

@@ -213,8 +213,9 @@ def test_m71_stops_the_autorestore():
 @pytest.mark.parametrize("lines, line, what", [
     (("G91", "o10 while [1 + #1 * 0]", "G1 X1 F100", "o10 endwhile"), 2, "o10 while loop"),
     (("G91", "o3 do", "G0 X1", "o3 while [1 + #1 * 0]"), 2, "o3 do loop"),
-    (("G91", "o4 repeat [1000000000]", "G0 X1", "o4 endrepeat"), 2, "o4 repeat loop"),
-    (("G91", "M98 P1 L1000000000", "M2", "O1", "G0 X1", "M99"), 2, "M98 P1 L loop"),
+    # (passes that set a parameter: their segments are not foretold, test_m98_l_past_the_budget...)
+    (("G91", "o4 repeat [1000000000]", "#2 = 1", "G0 X1", "o4 endrepeat"), 2, "o4 repeat loop"),
+    (("G91", "M98 P1 L1000000000", "M2", "O1", "#2 = 1", "G0 X1", "M99"), 2, "M98 P1 L loop"),
     (("G91", "G0 X1", "M99"), 3, "M99 in the main program"),
     (("o1 sub", "o2 while [1 + #1 * 0]", "G91 G0 X1", "o2 endwhile", "o1 endsub", "o1 call"), 2, "o2 while loop"),
     (("o1 sub", "G91 G0 X1", "o1 endsub", "o5 while [1 + #1 * 0]", "o1 call", "o5 endwhile"), 4, "o5 while loop"),
@@ -222,6 +223,18 @@ def test_m71_stops_the_autorestore():
 def test_motion_budget_names_the_loop(lines, line, what):
     e = error_of(*lines, max_segments=200)
     assert e.line == line and what in e.message and "more than 200 toolpath segments" in e.message, e
+
+
+def test_m98_l_past_the_budget_is_refused_after_two_passes():
+    """Passes that all run the same blocks (no parameter set, no O-word or call inside): the
+    passes left are foretold, as for a repeat (test_control.py), at the M98 line."""
+    e = error_of("G91", "F100", "M98 P1 L1000000000", "M2", "O1", "G1 X1", "G2 X1 I0.5", "M99", max_segments=200)
+    assert e.line == 3 and "M98 P1 L would make 2,000,000,000 toolpath segments (2 in each" in e.message, e
+    # the passes still to run fit: it runs them all
+    assert len(parse("G91", "M98 P1 L100", "M2", "O1", "G0 X1", "M99", max_segments=100).toolpath) == 100
+    # a nested M98 may differ from pass to pass: the budget itself stops it
+    e = error_of("G91", "M98 P1 L1000000000", "M2", "O1", "M98 P2", "M99", "O2", "G0 X1", "M99", max_segments=200)
+    assert "more than 200 toolpath segments" in e.message, e
 
 
 def test_loops_without_motion_and_recursion_stop():
