@@ -7,6 +7,8 @@ here so a mismatched ``endif`` is a line-numbered error before anything runs.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import math
+import re
 
 from .errors import LineError
 from .expressions import evaluate
@@ -20,6 +22,9 @@ CLOSERS = {"sub": "endsub", "if": "endif", "while": "endwhile", "do": "while", "
 SUB_ROUTINE_LEVELS = 10
 #: M codes that end the program (M2, M30; LinuxCNC's M60 only pauses it).
 PROGRAM_ENDS = (2, 30)
+#: A counted while loop's condition, ``o.. while [#k LT n]`` (LE GT GE too; #k numbered or named,
+#: n a plain number), in the compacted text of its line (lower case, no blanks)
+COUNTED = re.compile(r"/?(?:n\d+)?o(?:\d+|<[^>]*>)while\[#(\d+|<[^>]+>)(lt|le|gt|ge)([-+]?(?:\d+\.?\d*|\.\d+))\]")
 MAX_CALL_DEPTH = SUB_ROUTINE_LEVELS - 1
 
 
@@ -48,6 +53,7 @@ class ControlFlow:
         self.loops: list[Structure] = []
         self.endless: dict[int, bool] = {}     # while/do start -> nothing in it can leave it
         self.same_passes: dict = {}  # repeat start (M98: subprogram start, M99) -> every pass runs alike
+        self.counted: dict = {}      # while start -> (parameter, comparison, bound) of a counted loop, or None
         self.add_region(owords)
 
     def add_region(self, owords: dict[int, OWord]) -> None:
@@ -212,6 +218,7 @@ class ControlRunner:
             self._check_leavable(flow, s, o)
             return pc + 1
         if kw == "endwhile":
+            self._check_counted_budget(flow, s, repeats)
             self._loop_tick(pc, frames)
             return s.start
         if kw == "do":
@@ -281,11 +288,63 @@ class ControlRunner:
                              f"{budget:,} a compile takes: raise the budget with --max-segments N",
                              s.start + 1, flow.owords[s.start].col)
 
+    def _check_counted_budget(self, flow: ControlFlow, s: Structure, state: dict) -> None:
+        """LineError at the while line of a counted loop (COUNTED: ``while [#1 LT 1000000]``) that
+        would take the program past the motion budget.  Only for a body with no O-word, call,
+        program end or % inside (parameters may be set), whose last three passes made the same
+        segments each and moved the counter by the same step towards the bound: the passes left
+        are then the distance to the bound over the step."""
+        counted = flow.counted.get(s.start, False)
+        if counted is False:
+            counted = flow.counted[s.start] = self._counted_condition(s)
+        if counted is None:
+            return
+        name, op, bound = counted
+        x = self.params.get(int(name)) if name.isdigit() else self.params.get_named(name[1:-1], 1)
+        made = self._segments()
+        key = ("counted", s.start)
+        seen = state.get(key, [])[-2:] + [(x, made)]
+        state[key] = seen
+        if len(seen) < 3:
+            return
+        (x0, m0), (x1, m1), (x2, m2) = seen
+        step, per_pass = x2 - x1, m2 - m1
+        # (a step such as 0.001 added a million times varies in its last bits: alike to 1e-6)
+        if not (per_pass > 0 and m1 - m0 == per_pass and step != 0 and abs((x1 - x0) - step) <= 1e-6 * abs(step)):
+            return
+        towards = (bound - x2) / step
+        if towards <= 0:
+            return  # moving away from the bound: not a count (the budgets stop it)
+        left = math.ceil(towards) if op in ("lt", "gt") else math.floor(towards) + 1
+        total = made + left * per_pass
+        if total > self.opt.max_segments:
+            raise self.error(f"o{s.label} while loop would make about {total:,} toolpath segments (#{name} steps "
+                             f"by {step:g} a pass towards {bound:g}: {left:,} passes more, {per_pass:,} segments "
+                             f"each), more than the {self.opt.max_segments:,} a compile takes: raise the budget "
+                             "with --max-segments N", s.start + 1, flow.owords[s.start].col)
+
+    def _counted_condition(self, s: Structure):
+        """(parameter, comparison, bound) of while loop ``s`` when its condition is COUNTED and
+        nothing inside it but parameter settings changes from pass to pass (no O-word, call,
+        program end or %); else None."""
+        if s.keyword != "while":
+            return None
+        m = COUNTED.match("".join(self.lines[s.start].split()).lower())
+        if m is None or not all(self._runs_on(self.block(i)) for i in range(s.start + 1, s.end)):
+            return None
+        return m.group(1), m.group(2), float(m.group(3))
+
+    @classmethod
+    def _same_each_pass(cls, b) -> bool:
+        """Whether block ``b`` does the same on every pass of a loop around it: it sets no parameter
+        and runs on to the next line (:meth:`_runs_on`)."""
+        return not b.assigns and cls._runs_on(b)
+
     @staticmethod
-    def _same_each_pass(b) -> bool:
-        """Whether block ``b`` does the same on every pass of a loop around it: it sets no parameter,
-        has no O-word and neither calls, returns nor ends the program."""
-        return not (b.assigns or b.oword is not None or b.percent or b.fanuc
+    def _runs_on(b) -> bool:
+        """Whether block ``b`` always runs on to the next line: no O-word, no call or return
+        (M98/M99), no program end (M2/M30, or an M number computed) and no %."""
+        return not (b.oword is not None or b.percent or b.fanuc
                     or any(not isinstance(v, float) or round(v) in PROGRAM_ENDS for v, _ in b.m))
 
     @staticmethod

@@ -112,6 +112,34 @@ def test_a_repeat_within_the_budget_or_unlike_passes_runs_to_it(run):
     assert "made more than 50 toolpath segments" in e.message
 
 
+@pytest.mark.parametrize("lines, total", [
+    # #1 is 3 after the third pass, 3 segments made: 99,997 passes more of one segment each
+    (("#1 = 0", "o1 while [#1 LT 100000]", "#1 = [#1 + 1]", "G1 X[#1 * 0.001] F100", "o1 endwhile"), 100_000),
+    # down by 0.5 from 10 while above 0: 20 passes (x 10, 9.5, ... 0.5 when tested)
+    (("#1 = 10", "o1 while [#1 GT 0]", "#1 = [#1 - 0.5]", "G1 X#1 F100", "o1 endwhile"), 20),
+    # LE, a named counter: 0, 0.25, ... 50 tested true, 201 passes of three segments (but the
+    # first pass's G1 X0, from X0, makes none)
+    (("#<i> = 0", "o1 while [#<i> LE 50]", "G1 X#<i> F100", "G0 Y1", "G0 Y0", "#<i> = [#<i> + 0.25]",
+      "o1 endwhile"), 3 * 201 - 1),
+])
+def test_a_counted_while_loop_past_the_budget_is_refused_at_once(run, lines, total):
+    """``while [#1 LT n]`` whose passes make the same segments and step #1 alike: the passes left
+    are foretold after three, at the while line; with the budget at the total it runs them all."""
+    e = error_of(*lines, max_segments=total - 1)
+    assert e.line == 2 and f"while loop would make about {total:,} toolpath segments" in e.message, e.message
+    assert len(run(*lines, max_segments=total).toolpath) == total
+
+
+def test_loops_not_counted_run_to_the_budget():
+    # a step that grows, an if inside, a do loop: not foretold, the budget stops them where it is reached
+    for lines in (("#1 = 1", "o1 while [#1 LT 1000000]", "#1 = [#1 * 1.01 + 1]", "G1 X#1 F100", "o1 endwhile"),
+                  ("#1 = 0", "o1 while [#1 LT 1000000]", "#1 = [#1 + 1]", "o2 if [#1 GT 0]", "G1 X#1 F100",
+                   "o2 endif", "o1 endwhile"),
+                  ("#1 = 0", "o1 do", "#1 = [#1 + 1]", "G1 X#1 F100", "o1 while [#1 LT 1000000]")):
+        e = error_of(*lines, max_segments=50)
+        assert "made more than 50 toolpath segments" in e.message, (lines, e.message)
+
+
 @pytest.mark.parametrize("lines, line, text", [
     (("o1 if [1]", "o2 endif"), 2, "does not match"),
     (("o1 if [1]",), 1, "never closed"),
