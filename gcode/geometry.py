@@ -32,8 +32,8 @@ class ArcGeometry:
         self.h0 = np.einsum("ij,ij->i", u0, a)
         self.h1 = np.einsum("ij,ij->i", u1, a)
         self.u0p = u0 - self.h0[:, None] * a
-        self.r0 = np.linalg.norm(self.u0p, axis=1)
-        self.r1 = np.linalg.norm(u1 - self.h1[:, None] * a, axis=1)
+        self.r0 = row_norms(self.u0p)
+        self.r1 = row_norms(u1 - self.h1[:, None] * a)
         self.w0 = np.cross(a, self.u0p)
         self.angle = tp.angle[rows]
 
@@ -57,8 +57,23 @@ class ArcGeometry:
         return pos, unit(d)
 
 
+def row_norms(v: np.ndarray) -> np.ndarray:
+    """Euclidean length along the last axis of ``v`` (k, n): ``np.linalg.norm(v, axis=-1)``, the
+    same bits (the squares summed column after column, the order numpy's reduction over a short
+    axis takes), by whole-column operations: numpy reduces a short last axis one tiny row at a
+    time, several times slower (planner.folds says the same of maxima).  From 8 columns numpy
+    sums in blocks (its pairwise summation): those are left to it."""
+    v = np.asarray(v, dtype=float)
+    if v.shape[-1] >= 8:
+        return np.linalg.norm(v, axis=-1)
+    acc = v[..., 0] * v[..., 0]
+    for j in range(1, v.shape[-1]):
+        acc = acc + v[..., j] * v[..., j] if np.ndim(acc) == 0 else np.add(acc, v[..., j] * v[..., j], out=acc)
+    return np.sqrt(acc)
+
+
 def unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    n = row_norms(v)[..., None]
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
@@ -75,7 +90,7 @@ class SegmentGeometry:
         # a sphere holding each segment: chords about their middle; arcs about their axis
         # point halfway up, holding the cylinder of their largest radius and their height
         self.centre = 0.5 * (tp.start + tp.end)
-        self.radius = 0.5 * np.linalg.norm(tp.end - tp.start, axis=1)
+        self.radius = 0.5 * row_norms(tp.end - tp.start)
         if self.arcs is not None:
             g = self.arcs
             self.centre[self.arc_rows] = g.center + g.axis * (0.5 * (g.h0 + g.h1))[:, None]
@@ -94,11 +109,11 @@ class SegmentGeometry:
         for r in self.spline_rows.tolist():
             pts = tp.splines.curve(int(tp.spline[r])).points
             c = pts.mean(axis=0)
-            self.centre[r], self.radius[r] = c, float(np.max(np.linalg.norm(pts - c, axis=1)))
+            self.centre[r], self.radius[r] = c, float(np.max(row_norms(pts - c)))
 
     def lower_bound(self, p: np.ndarray, seg: np.ndarray) -> np.ndarray:
         """(m,) a cheap lower bound of :meth:`distance` (the distance to the segment's sphere)."""
-        return np.maximum(np.linalg.norm(p - self.centre[seg], axis=1) - self.radius[seg], 0.0)
+        return np.maximum(row_norms(p - self.centre[seg]) - self.radius[seg], 0.0)
 
     def distance(self, p: np.ndarray, seg: np.ndarray) -> np.ndarray:
         """(m,) distance of point p[i] from segment seg[i]."""
@@ -140,13 +155,13 @@ class SegmentGeometry:
         g = self.arcs
         rel = p - g.center[i]
         hp = np.einsum("ij,ij->i", rel, g.axis[i])
-        rho = np.linalg.norm(rel - hp[:, None] * g.axis[i], axis=1)
+        rho = row_norms(rel - hp[:, None] * g.axis[i])
         psi = np.mod(np.arctan2(np.einsum("ij,ij->i", rel, g.w0[i]), np.einsum("ij,ij->i", rel, g.u0p[i])), 2 * np.pi)
         inside = psi <= g.angle[i]
         s = np.divide(psi, g.angle[i], out=np.zeros_like(psi), where=inside & (g.angle[i] > 0))
         at_psi = np.hypot(rho - (g.r0[i] + s * (g.r1[i] - g.r0[i])), hp - (g.h0[i] + s * (g.h1[i] - g.h0[i])))
-        ends = np.minimum(np.linalg.norm(p - self.tp.start[rows], axis=1),
-                          np.linalg.norm(p - self.tp.end[rows], axis=1))
+        ends = np.minimum(row_norms(p - self.tp.start[rows]),
+                          row_norms(p - self.tp.end[rows]))
         return np.where(inside, np.minimum(at_psi, ends), ends)
 
     def _curve(self, row: int):
@@ -186,14 +201,14 @@ class SegmentGeometry:
 
         cands = np.stack([np.zeros_like(hp), np.ones_like(hp)]
                          + [np.clip((psi + turn * (k0 + dk)) / theta, 0.0, 1.0) for dk in (-1, 0, 1)])
-        dist = np.stack([np.linalg.norm(point(s) - p, axis=1) for s in cands])
+        dist = np.stack([row_norms(point(s) - p) for s in cands])
         s = np.take_along_axis(cands, np.argmin(dist, axis=0)[None, :], axis=0)[0]
         best = dist.min(axis=0)
         # a steep helix or spiral's nearest point may sit off the angular match: try a grid in s too
         steep = np.flatnonzero((np.abs(dh) > STEEP * g.r0[i] * theta) | (np.abs(dr) > STEEP * g.r0[i]))
         n_grid = int(min(GRID_MAX, GRID_PER_TURN * np.ceil(theta[steep].max() / turn))) if steep.size else 0
         for frac in np.linspace(0.0, 1.0, n_grid + 2)[1:-1]:
-            d = np.linalg.norm(point(np.full(steep.size, frac), steep) - p[steep], axis=1)
+            d = row_norms(point(np.full(steep.size, frac), steep) - p[steep])
             better = d < best[steep]
             s[steep[better]], best[steep[better]] = frac, d[better]
         # on a circle the angular match is the foot; elsewhere refine by safeguarded Newton (descent only)
@@ -207,7 +222,7 @@ class SegmentGeometry:
             step = np.where(f2 > 0, f1 / np.where(f2 > 0, f2, 1.0), np.sign(f1) * 0.01)
             for _halving in range(3):
                 trial = np.clip(sb - step, 0.0, 1.0)
-                d = np.linalg.norm(point(trial, bent) - pb, axis=1)
+                d = row_norms(point(trial, bent) - pb)
                 down = d < best[bent]
                 sb = np.where(down, trial, sb)
                 best[bent] = np.where(down, d, best[bent])

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .geometry import ArcGeometry, unit
+from .geometry import ArcGeometry, row_norms, unit
 from .kinds import ARC, DWELL, KIND_NAMES, LINEAR, RAPID, SPLINE
 from .splines import SplineRows, Splines
 
@@ -173,7 +173,7 @@ class ViaPoints:
 def _length(tp: Toolpath, geo: "ArcGeometry | None" = None, curves: "SplineRows | None" = None) -> np.ndarray:
     """Toolpath.length, from the arc rows' geometry ``geo`` and spline rows ``curves`` where the
     caller has them already (made here otherwise)."""
-    chord = np.linalg.norm(tp.end - tp.start, axis=1)
+    chord = row_norms(tp.end - tp.start)
     arcs = tp.kind == ARC
     spl = np.flatnonzero(tp.kind == SPLINE)
     if not arcs.any() and not spl.size:
@@ -200,7 +200,7 @@ def _end_states(tp: Toolpath, geo: "ArcGeometry | None", arcs: np.ndarray, curve
             pos, tan = geo.point_and_tangent(None, np.full(arcs.size, s_end))
             radial = pos - geo.center
             radial -= np.einsum("ij,ij->i", radial, geo.axis)[:, None] * geo.axis
-            r = np.linalg.norm(radial, axis=1)
+            r = row_norms(radial)
             t_out[arcs] = tan
             k_out[arcs] = -np.divide(radial, (r * r)[:, None], out=np.zeros_like(radial), where=r[:, None] > 0)
     if curves is not None:
@@ -289,7 +289,7 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
     if max_rot_step is not None:
         # a turning table swings the joints on circles: a spline through two far-apart
         # angles would leave them (a 400° C move in one step swept Y through 1.7 m)
-        turn = np.linalg.norm(tp.rotary_end - tp.rotary_start, axis=1)
+        turn = row_norms(tp.rotary_end - tp.rotary_start)
         steps = np.where(moving, np.maximum(steps, np.ceil(turn / max_rot_step)), 0).astype(np.int64)
     if min_steps is not None:
         steps = np.where(moving, np.maximum(steps, min_steps), 0).astype(np.int64)
@@ -301,7 +301,7 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
     a = np.flatnonzero(smooth)
     if a.size:
         b = nxt[a]
-        jump = np.linalg.norm(k1[a] - k0[b], axis=1)
+        jump = row_norms(k1[a] - k0[b])
         trail[a] = _ladder_depth(jump, length[a] / steps[a], chord_tol)
         lead[b] = _ladder_depth(jump, length[b] / steps[b], chord_tol)
     _check_count(tp, steps + lead + trail)

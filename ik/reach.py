@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gcode.geometry import row_norms
 from ik.errors import PointError
 from ik.se3 import pose_error, rotation_steps
 
@@ -42,8 +43,8 @@ def check_axis(T: np.ndarray, T_target: np.ndarray, max_rate: float) -> None:
     """PointError where the TCP position or z axis misses its target, or where the free rotation
     about the axis turns faster than ``max_rate`` (rad per m of path)."""
     a, b = T[:, :3, 2], T_target[:, :3, 2]
-    axis_err = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ki,ki->k", a, b))
-    dp = np.linalg.norm(T[:, :3, 3] - T_target[:, :3, 3], axis=1)
+    axis_err = np.arctan2(row_norms(np.cross(a, b)), np.einsum("ki,ki->k", a, b))
+    dp = row_norms(T[:, :3, 3] - T_target[:, :3, 3])
     bad = (axis_err > SOLVE_TOLERANCE) | (dp > SOLVE_TOLERANCE)
     if bad.any():
         i = int(np.argmax(bad))
@@ -51,7 +52,7 @@ def check_axis(T: np.ndarray, T_target: np.ndarray, max_rate: float) -> None:
                             f"and {axis_err[i]:.3g} rad")
     if len(T) > 1:
         turn = np.abs(np.einsum("ki,ki->k", rotation_steps(T), T[1:, :3, 2]))
-        ds = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1)
+        ds = row_norms(np.diff(T[:, :3, 3], axis=0))
         fast = turn > max_rate * ds + 1e-9
         if fast.any():
             i = int(np.argmax(fast))

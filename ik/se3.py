@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from gcode.geometry import row_norms
+
 
 def rot(axis: int, angle) -> np.ndarray:
     """Rotation matrices (k, 3, 3) about coordinate axis 0, 1 or 2 by ``angle`` (k,) rad."""
@@ -56,12 +58,12 @@ def rotation_angle(R: np.ndarray) -> np.ndarray:
     """Angle (rad) of rotations (..., 3, 3), accurate near zero (from the skew part and the trace)."""
     skew = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
     tr = R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2]
-    return np.arctan2(0.5 * np.linalg.norm(skew, axis=-1), 0.5 * (tr - 1.0))
+    return np.arctan2(0.5 * row_norms(skew), 0.5 * (tr - 1.0))
 
 
 def pose_error(T: np.ndarray, T_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Position error (m) and rotation angle between the frames (rad), per pose."""
-    dp = np.linalg.norm(T[..., :3, 3] - T_ref[..., :3, 3], axis=-1)
+    dp = row_norms(T[..., :3, 3] - T_ref[..., :3, 3])
     dR = np.swapaxes(T_ref[..., :3, :3], -1, -2) @ T[..., :3, :3]
     return dp, rotation_angle(dR)
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gcode.geometry import row_norms
 from ik.consistency import TWO_PI
 from ik.errors import PointError
 from ik.se3 import rot, transform
@@ -33,7 +34,7 @@ SMOOTHNESS = 0.05  # cost per rad^2 of change between decision points
 def free_rotation(machine, position: np.ndarray, R_axis: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
     """psi (k,) and dpsi/ds (k,) about the tool axis for tool-tip positions (k, 3) in the work frame
     and the program's tool orientations R_axis (k, 3, 3) (turned by Rz(psi) about their z axis)."""
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(position, axis=0), axis=1))])
+    s = np.concatenate([[0.0], np.cumsum(row_norms(np.diff(position, axis=0)))])
     grid = np.linspace(-np.pi, np.pi, GRID, endpoint=False)
     dec = _decision_points(s, TWO_PI / GRID / rate)
     cost = _costs(machine, position[dec], R_axis[dec], grid)

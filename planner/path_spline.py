@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gcode.geometry import row_norms
 from planner.hermite import piece_coefficients
 
 
@@ -88,8 +89,8 @@ def path_positions(jp) -> np.ndarray:
     rotary axes only (no tool-tip length), the A B C angle in rad, LinuxCNC's feed rule: the
     feed applies to the XYZ length when there is one, else to the rotary axes (degrees/min)."""
     via = jp.via
-    dp = np.linalg.norm(np.diff(via.position, axis=0), axis=1)
-    dr = np.linalg.norm(np.diff(via.rotary, axis=0), axis=1)
+    dp = row_norms(np.diff(via.position, axis=0))
+    dr = row_norms(np.diff(via.rotary, axis=0))
     row = via.segment[1:]
     if via.identity is not None:  # a kinematics switch: the same joints in new coordinates, no motion
         switch = via.identity[1:] != via.identity[:-1]

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcode.errors import InputError
+from gcode.geometry import row_norms
 from gcode.parallel import parallel_map
 from ik.jointpath import JointLimits, JointPath
 from planner.compose import KNOT_GAP, Composer, thin_knots  # noqa: F401 (KNOT_GAP, thin_knots: re-exported)
@@ -226,7 +227,7 @@ def plan(jp: JointPath, limits: JointLimits, options: PlanOptions = PlanOptions(
     programmed = np.where(np.isfinite(feed) & (feed > 0), feed, np.inf)
     feed_cap = programmed
     if tool_jacobians is not None:
-        moving = np.isfinite(programmed) & (np.linalg.norm(np.diff(via.position, axis=0), axis=1) > 0)
+        moving = np.isfinite(programmed) & (row_norms(np.diff(via.position, axis=0)) > 0)
         if via.identity is not None:  # identity kinematics: the feed is on the joints' X Y Z, not the tool
             moving &= ~via.identity[1:]
         feed_cap = programmed / tool_stretch(sp, tool_jacobians, moving, tool_velocity)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcode.errors import InputError
-from gcode.geometry import SegmentGeometry
+from gcode.geometry import SegmentGeometry, row_norms
 from gcode.kinds import FEED_KINDS, KIND_NAMES, SPLINE
 from gcode.toolpath import ARC, LINEAR, RAPID, Toolpath
 from planner.trajectory import Trajectory
@@ -274,7 +274,7 @@ def runs_by_lookup(run_line: np.ndarray, lines: np.ndarray) -> np.ndarray:
 def _directions(tp: Toolpath) -> np.ndarray:
     """(n, 3) unit direction of each line and rapid; zero for arcs and dwells (no preference)."""
     d = np.where((tp.kind != ARC)[:, None], tp.end - tp.start, 0.0)
-    norm = np.linalg.norm(d, axis=1)
+    norm = row_norms(d)
     return np.divide(d, norm[:, None], out=np.zeros_like(d), where=norm[:, None] > 0)
 
 
@@ -405,7 +405,7 @@ def _tool_samples_at(traj, machine, tp, t, weight, geometry=None, state=None) ->
         ident = np.isin(line, tp.line[tp.identity])
         pos[ident], vel[ident] = program_position(machine, q[ident], qd[ident])
     seg, dev = locate(tp, pos, line, geometry, state, velocity=vel)
-    return ToolSamples(t, weight, pos, np.linalg.norm(vel, axis=1), seg, tp.line[seg].astype(np.int64), dev)
+    return ToolSamples(t, weight, pos, row_norms(vel), seg, tp.line[seg].astype(np.int64), dev)
 
 
 def check_path(traj: Trajectory, machine, tp: Toolpath, samples: ToolSamples | None = None,

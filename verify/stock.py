@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcode.errors import InputError
+from gcode.geometry import row_norms
 from gcode.toolpath import RAPID, Toolpath
 from verify.report import Violation
 
@@ -90,7 +91,7 @@ class Stock:
         if not hit.any():
             return []
         step = np.zeros(len(samples.t))  # path length between consecutive samples both inside
-        step[1:] = np.linalg.norm(np.diff(samples.position, axis=0), axis=1) * hit[:-1]
+        step[1:] = row_norms(np.diff(samples.position, axis=0)) * hit[:-1]
         out = []
         for ln in np.unique(samples.line[hit]):
             on = hit & (samples.line == ln)

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gcode.geometry import row_norms
 from ik.errors import MachineError, PointError
 from ik.kinematics.base import Kinematics as BaseKinematics
 
@@ -139,7 +140,7 @@ def _path_steps(T: np.ndarray) -> np.ndarray:
     """Distance between consecutive poses: translation plus 0.1 m per radian of rotation."""
     from ik.se3 import rotation_angle
 
-    dp = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1)
+    dp = row_norms(np.diff(T[:, :3, 3], axis=0))
     dR = np.swapaxes(T[:-1, :3, :3], 1, 2) @ T[1:, :3, :3]
     return dp + 0.1 * rotation_angle(dR)
 

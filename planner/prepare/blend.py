@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gcode.geometry import row_norms
 from gcode.toolpath import ARC, LINEAR, Toolpath
 
 #: Corners turning more than this (rad) stop exactly: the blend radius
@@ -41,7 +42,7 @@ def blend_corners(tp: Toolpath, default_tolerance: float, reserve: float = 0.0) 
     corner_tol = np.where(np.isnan(tp.tolerance[a]), default_tolerance, tp.tolerance[a])
     tol = corner_tol - reserve
     u = tp.end - tp.start
-    length = np.linalg.norm(u, axis=1)
+    length = row_norms(u)
     u = np.divide(u, length[:, None], out=np.zeros_like(u), where=length[:, None] > 0)
     cos_turn = np.clip(np.einsum("ij,ij->i", u[a], u[b]), -1.0, 1.0)
     turn = np.arccos(cos_turn)
@@ -65,10 +66,10 @@ def blend_corners(tp: Toolpath, default_tolerance: float, reserve: float = 0.0) 
     p_in = corner - u[k] * d[:, None]
     p_out = corner + u[k + 1] * d[:, None]
     bis = u[k + 1] - u[k]
-    bis /= np.linalg.norm(bis, axis=1)[:, None]
+    bis /= row_norms(bis)[:, None]
     center = corner + bis * (radius / np.cos(half))[:, None]
     axis = np.cross(u[k], u[k + 1])
-    axis /= np.linalg.norm(axis, axis=1)[:, None]
+    axis /= row_norms(axis)[:, None]
 
     start, end = tp.start.copy(), tp.end.copy()
     end[k] = p_in

@@ -48,7 +48,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solveh_banded
 
-from gcode.geometry import ArcGeometry
+from gcode.geometry import ArcGeometry, row_norms
 from gcode.parallel import parallel_map
 from gcode.toolpath import ARC, LINEAR, Toolpath
 from planner.prepare.blend import MAX_TURN
@@ -107,7 +107,7 @@ def _basis(t: np.ndarray, derivative: int = 0) -> np.ndarray:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    n = row_norms(v)[..., None]
     return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
@@ -119,7 +119,7 @@ def smooth_runs(tp: Toolpath, default_tolerance: float, share: float = FIT_SHARE
         return tp
     tol = np.where(np.isnan(tp.tolerance), default_tolerance, tp.tolerance)
     chord = tp.end - tp.start
-    length = np.linalg.norm(chord, axis=1)
+    length = row_norms(chord)
     d = _unit(chord)
     still = np.all(tp.rotary_start == tp.rotary_end, axis=1)
     eligible = ((tp.kind == LINEAR) & np.isfinite(tp.feed) & (tp.feed > 0) & (tol > 0) & np.isnan(tp.duration)
@@ -325,11 +325,11 @@ def _fit_chunk(tp, runs_in, start_t, end_t, start_fixed, end_fixed, budget, leng
         written = _written(q0, qm, q1)
         # the fit at the data points, and the rows written (arcs through three points of it) against
         # the programmed moves at EMIT_CHECK fractions: both upper bounds of the distance both ways
-        dev = np.linalg.norm(curve - dy, axis=1)
+        dev = row_norms(curve - dy)
         row_dev = np.zeros(rows.size)
         np.maximum.at(row_dev, drow, dev)
         for f in EMIT_CHECK:
-            row_dev = np.fmax(row_dev, np.linalg.norm(_point(written, f) - (p0 + f * chord), axis=1))
+            row_dev = np.fmax(row_dev, row_norms(_point(written, f) - (p0 + f * chord)))
         row_dev += _between_checks(written)
         over_row = row_dev > budget[rows]
         ok_run = np.bincount(run_of[over_row], minlength=r) == 0
@@ -379,7 +379,7 @@ def _written(q0: np.ndarray, qm: np.ndarray, q1: np.ndarray) -> _Written:
     ab, ac = qm - q0, q1 - q0
     normal = np.cross(ab, ac)
     nn = np.einsum("ij,ij->i", normal, normal)
-    chord = np.linalg.norm(ac, axis=1)
+    chord = row_norms(ac)
     arc = np.sqrt(nn) / np.where(chord > 0, chord, 1.0) > FLAT
     center = np.full(q0.shape, np.nan)
     axis = np.full(q0.shape, np.nan)
@@ -408,7 +408,7 @@ def _between_checks(w: _Written) -> np.ndarray:
     gap = float(np.max(np.diff(EMIT_CHECK)))
     out = np.zeros(w.q0.shape[0])
     a = w.arc
-    out[a] = gap * gap / 8 * np.linalg.norm(w.q0[a] - w.center[a], axis=1) * w.angle[a] ** 2
+    out[a] = gap * gap / 8 * row_norms(w.q0[a] - w.center[a]) * w.angle[a] ** 2
     return out
 
 
