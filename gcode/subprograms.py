@@ -21,7 +21,11 @@ Semantics are LinuxCNC's (G-code reference, O Codes chapter, "Fanuc-Style Number
 
 Budgets (bad input must never hang): ``max_segments`` toolpath segments in all, and
 ``max_idle_iterations`` passes of a loop (while/do/repeat, M98 L, main-program M99) without a
-new segment.  The error names the loop's line.
+new segment.  The error names the loop's line.  A loop whose passes are foretold is refused
+as soon as the passes still to run would go past ``max_segments``, not minutes later when it
+gets there: a repeat or an M98 L whose passes all run the same blocks alike (no parameter set,
+no O-word, call or program end inside) and made the same segments twice, and a counted while
+loop (``while [#1 LT n]`` stepping #1 alike, control.COUNTED).
 """
 from __future__ import annotations
 
