@@ -57,13 +57,16 @@ def nominal_times(jp, limits, s: np.ndarray) -> np.ndarray:
 
 
 def _row_times(jp, via_times):
-    """(rows,) planned seconds of motion of each toolpath row, and the seconds of dwell after it."""
+    """(rows,) planned seconds of motion of each toolpath row, and the seconds of dwell after it.
+    A step into a via of no row (segment -1: where planner.spindle_plan joins its blocks) counts
+    for none."""
     via = jp.via
     row = via.segment[1:]
     n = int(row.max()) + 1 if row.size else 0
     moving = np.diff(via_times) - via.dwell[:-1]  # the dwell at a via is programmed, not planned
-    return (np.bincount(row, weights=moving, minlength=n),
-            np.bincount(row, weights=via.dwell[1:], minlength=n))
+    ours = row >= 0
+    return (np.bincount(row[ours], weights=moving[ours], minlength=n),
+            np.bincount(row[ours], weights=via.dwell[1:][ours], minlength=n))
 
 
 def _line_of(jp, r: int) -> int:
@@ -87,14 +90,23 @@ def check_duration(jp, limits, s: np.ndarray, via_times: np.ndarray, max_ratio: 
             f"could not time it sensibly, so nothing was sampled or written", _line_of(jp, worst))
 
 
-def check_total(jp, via_times: np.ndarray, total: float, max_duration: float = MAX_DURATION) -> None:
+def check_total(jp, via_times: np.ndarray, total: float, max_duration: float = MAX_DURATION,
+                trajectory=None) -> None:
     """Raise DurationError naming the line that takes longest (motion and the dwell after it) when
     the whole trajectory lasts more than ``max_duration`` seconds: sampling it (the checks, a CSV
-    at --rate) would not end in sensible time or memory."""
+    at --rate) would not end in sensible time or memory.  Time no toolpath row accounts for (a
+    threading pass between planner.spindle_plan's free blocks) is found in ``trajectory``'s pieces,
+    each of which names its line."""
     if total <= max_duration or len(jp) < 2:
         return
     planned, dwell = _row_times(jp, via_times)
-    longest = int(np.argmax(planned + dwell))
+    rows = planned + dwell
+    longest = int(np.argmax(rows)) if rows.size else 0
+    if trajectory is not None and (not rows.size or total - rows.sum() > rows[longest]):
+        per_line = np.bincount(trajectory.line, weights=np.diff(trajectory.breaks))
+        line = int(np.argmax(per_line))
+        raise DurationError(f"the trajectory would last {total:.4g} s (more than {max_duration:.3g} s); this "
+                            f"line takes the longest, {per_line[line]:.4g} s", line)
     what = f"{planned[longest]:.4g} s of motion" + (f" and {dwell[longest]:.4g} s of dwell after it"
                                                     if dwell[longest] > 0 else "")
     raise DurationError(f"the trajectory would last {total:.4g} s (more than {max_duration:.3g} s); this line "
