@@ -227,6 +227,7 @@ def execute(it, s, off, words, used, col) -> None:
     if raise_to_r:
         old = r
     clear = r if s.retract == 990 else old
+    _check_budget(it, name, code, repeats, r - bottom, peck, words, col)
     holes = []
     probe = list(cur)
     step_words = {k: v for k, v in words.items() if k in (AXES[i0], AXES[i1], "@", "^")}
@@ -252,6 +253,28 @@ def execute(it, s, off, words, used, col) -> None:
                 it._rapid_to(s, mach)
             else:
                 it._linear_to(s, mach, words, col)
+
+
+def _check_budget(it, name: str, code: int, repeats: int, depth: float, peck: float, words, col: int) -> None:
+    """LineError when the block's holes (L) and pecks (Q) would take the program past the motion
+    budget, said before any of them is made: ``G91 G81 ... L100000000`` or ``G83 ... Q0.0000001``
+    is one block whose moves would exhaust memory long before the budget is checked after it.
+    Counts the fewest moves each hole makes (a feed to the bottom and a rapid out, and per peck a
+    feed and one rapid, G83 a second), so a program within the budget is never refused."""
+    per_hole = 2
+    if code in _PECKS and peck > 0:
+        pecks = max(math.ceil(depth / peck) - 1, 0) if depth / peck < 1e18 else 10 ** 18
+        per_hole += pecks * (3 if code == 830 else 2)
+    made, budget = it._segments(), it.opt.max_segments
+    total = made + repeats * per_hole
+    if total <= budget:
+        return
+    what = f"{per_hole:,} moves in each of its {repeats:,} holes" if repeats > 1 else f"{per_hole:,} moves"
+    fix = "a deeper peck Q, " if code in _PECKS and per_hole > 2 else ""
+    at = words["q"][1] if fix and "q" in words else words["l"][1] if "l" in words else col
+    raise LineError(f"{name} would make at least {total:,} toolpath segments ({what}), more than the "
+                    f"{budget:,} a compile takes: program {fix}fewer holes, or raise the budget with "
+                    "--max-segments N", at)
 
 
 def take_repeats(words, used) -> int:

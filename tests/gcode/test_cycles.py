@@ -181,3 +181,24 @@ def test_modal_cycle_repeats_on_axis_words_until_g80(run):
 ])
 def test_cycle_errors(lines, text):
     assert text in error_of(*lines).message
+
+
+@pytest.mark.parametrize("line, col, text", [
+    # 7 mm from R2 to Z-5 in pecks of 1e-7 mm: 7e7 pecks of 3 moves each, all in one block
+    ("G83 X1 Z-5 R2 Q0.0000001 F60", 15, "G83 would make at least 210,000,000 toolpath segments (209,999,999 moves)"),
+    ("G73 X1 Z-5 R2 Q0.0000001 F60", 15, "G73 would make at least 140,000,001 toolpath segments (140,000,000 moves)"),
+    # 10^8 holes of at least a feed and a rapid each
+    ("G91 G81 X1 Z-1 R1 L100000000 F60", 19, "G81 would make at least 200,000,001 toolpath segments (2 moves in each "
+                                             "of its 100,000,000 holes)"),
+])
+def test_a_cycle_block_past_the_motion_budget_is_refused_before_it_runs(line, col, text):
+    # (was minutes and gigabytes building the block's moves: the budget is checked after a block)
+    err = error_of("G0 Z10", line)
+    assert (err.line, err.col) == (2, col) and text in err.message and "--max-segments" in err.message
+
+
+def test_a_cycle_block_within_the_motion_budget_runs(run):
+    # 1 mm in pecks of 0.25: three pecks (at 0.75, 0.5, 0.25 mm down) of 3 moves, then the last
+    # feed and the rapid out, after the traverse and the rapid to R: 13 moves, budget 13
+    m, _, _ = moves(run, "G0 Z10", "G83 X1 Z-1 R0 Q0.25 F60", max_segments=14)
+    assert len(m) == 1 + 2 + 3 * 3 + 2
