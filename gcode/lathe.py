@@ -189,7 +189,8 @@ class Lathe:
         used.update(k_ for k_ in ("p", "i", "j", "k", "r", "q", "e") if k_ in words)
         cur, prog, _ = self._target(s, off, {"z": words["z"]}, False)
         try:
-            moves = g76_moves(cur[0], cur[2], prog[2], pitch, i, j, k, degression, compound, spring, taper, ends)
+            moves = g76_moves(cur[0], cur[2], prog[2], pitch, i, j, k, degression, compound, spring, taper, ends,
+                              max_moves=self.opt.max_segments - self._segments())
         except ThreadError as e:
             raise LineError(str(e), words[e.letter][1] if e.letter in words else col) from None
         base = {}

@@ -49,11 +49,37 @@ def pass_depths(i: float, j: float, k: float, degression: float, spring: int) ->
     return depths
 
 
+def pass_count(i: float, j: float, k: float, degression: float, spring: int) -> float:
+    """How many passes :func:`pass_depths` cuts, at least, without making them: the depth passes
+    n = 1, 2, ... with J·n^(1/R) short of K are about (K/J)^R of them (less one), then H + 1 at
+    full depth.  A float: ``J`` 1e-9 of ``K`` or a large R makes more than any list could hold."""
+    if not (j > 0 and abs(k) > j and degression >= 1.0):
+        return float(spring + 1)     # (check_g76 refuses these words)
+    log_n = degression * math.log(abs(k) / j)
+    depth_passes = max(math.exp(log_n) - 1.0, 0.0) if log_n < 700 else math.inf
+    return math.floor(depth_passes) + spring + 1.0 if math.isfinite(depth_passes) else math.inf
+
+
+#: Fewest toolpath segments a G76 pass makes (rapid out to the start, in, the thread, rapid out).
+MOVES_PER_PASS = 4
+
+
 def g76_moves(x0: float, z0: float, z_end: float, pitch: float, i: float, j: float, k: float,
               degression: float = 1.0, compound_deg: float = 0.0, spring: int = 0,
-              taper: float = 0.0, taper_ends: int = 0) -> list[ThreadMove]:
-    """The moves of ``G76 P<pitch> Z<z_end> I J K R Q H E L`` from the tool at (x0, z0)."""
+              taper: float = 0.0, taper_ends: int = 0, max_moves: float = math.inf) -> list[ThreadMove]:
+    """The moves of ``G76 P<pitch> Z<z_end> I J K R Q H E L`` from the tool at (x0, z0).  More
+    than ``max_moves`` (what is left of the motion budget) is a ThreadError before any is made."""
     check_g76(x0, z0, z_end, pitch, i, j, k, degression, spring, taper, taper_ends)
+    passes = pass_count(i, j, k, degression, spring)
+    if passes * MOVES_PER_PASS > max_moves:
+        depth = passes - spring - 1
+        letter = "h" if spring + 1 >= depth else "r" if degression > 1 and (abs(k) / j) < depth else "j"
+        why = {"h": f"H{spring} spring passes", "r": f"depth degression R{degression:g}",
+               "j": f"a first cut J of {j * 1e3:g} mm into a {abs(k) * 1e3:g} mm thread"}[letter]
+        count = f"{passes:,.0f}" if math.isfinite(passes) else "more than 10^300"
+        raise ThreadError(f"G76 would cut {count} passes ({why}), at least {MOVES_PER_PASS} toolpath "
+                          f"segments each, more than the {max_moves:,.0f} left of the motion budget: program "
+                          "fewer passes, or raise the budget with --max-segments N", letter)
     boring = i > 0
     sign = 1.0 if boring else -1.0          # direction from the drive line into the material
     full = abs(i)

@@ -186,3 +186,29 @@ def test_streaming_chunks_carry_the_spindle_state(tmp_path):
     states = [c.toolpath.spindle.state_at(r) for c in chunks for r in range(len(c.toolpath))]
     assert states == [whole.spindle.state_at(r) for r in range(len(whole))]
     assert states[-1].direction == 0 and states[5].speed == pytest.approx(800 * RPM)
+
+
+def test_g76_pass_count_is_the_pass_depths_count_without_making_them():
+    # a seeded campaign: (K/J)^R depth passes less one, then H + 1, never more than pass_depths cuts
+    # (the budget check must not refuse a thread it would cut) and short by at most one
+    from gcode.threading import pass_count
+    rng = np.random.default_rng(76)
+    for _ in range(300):
+        j = rng.uniform(0.01, 0.5)
+        k, r, h = j * rng.uniform(1.01, 60), rng.choice([1.0, rng.uniform(1, 3)]), int(rng.integers(0, 4))
+        n = len(pass_depths(-rng.uniform(0.1, 1), j, k, r, h))
+        assert n - 1 <= pass_count(-0.5, j, k, r, h) <= n, (j, k, r, h)
+
+
+@pytest.mark.parametrize("cut, word, text", [
+    # (radius mode) J0.3 n < K0.9: 2 depth passes, then H + 1 = 10^8 + 1 at full depth
+    ("G76 P1 Z-5 I-1 J0.3 K0.9 H100000000", "H", "G76 would cut 100,000,003 passes (H100000000 spring passes)"),
+    # 0.9 / 0.00000009 = 10^7 depth passes of 4 segments or more each
+    ("G76 P1 Z-5 I-1 J0.00000009 K0.9", "J", "passes (a first cut J of 9e-08 mm into a 0.9 mm thread)"),
+    # (K/J)^R = 3^1000 passes
+    ("G76 P1 Z-5 I-1 J0.3 K0.9 R1000", "R", "G76 would cut more than 10^300 passes (depth degression R1000)"),
+])
+def test_g76_past_the_motion_budget_is_refused_before_a_pass_is_made(cut, word, text):
+    # (was 20 s and more, 2.4 GB, making the passes' moves; R1000 hangs in pass_depths' loop)
+    e = error_of("G18 G8 G0 X10 Z2", "S500 M3", cut)
+    assert (e.line, e.col) == (3, cut.index(word) + 1) and text in e.message and "--max-segments" in e.message, str(e)
