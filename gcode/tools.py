@@ -255,9 +255,17 @@ def entry(it, number: int, what: str, col: int) -> Tool:
                     f"(LinuxCNC: requested tool not found; the table has {known})", col)
 
 
+#: The largest tool number: LinuxCNC keeps them as C ints, and so does the toolpath's tool column.
+MAX_TOOL = 2**31 - 1
+
+
 def check_selectable(it, number: int, what: str, col: int) -> None:
     """T and M61 Q name a tool that must be in the table, when there is one (LinuxCNC's
-    find_tool_pocket); without a table any number is accepted: only its offsets are unknown."""
+    find_tool_pocket); without a table any number up to MAX_TOOL is accepted: only its offsets
+    are unknown."""
+    if number > MAX_TOOL:
+        from .errors import LineError
+        raise LineError(f"{what}: tool numbers go up to {MAX_TOOL} (LinuxCNC keeps them as C ints)", col)
     if it.tool_table_given and number != 0:
         entry(it, number, what, col)
 

@@ -104,6 +104,17 @@ def test_t_and_m61_check_the_table_when_there_is_one():
     gcode.parse("T8 M6\nM61 Q9\nT0 M6\n")          # without a table any tool may be selected
 
 
+def test_a_tool_number_beyond_a_c_int_is_refused_at_its_word():
+    # the toolpath keeps the tool as int32: T99999999999 M6 cast to garbage with a numpy warning
+    for lines, col, word in ((("G0 X1", "T99999999999 M6", "G1 X2 F100"), 1, "T99999999999"),
+                             (("G0 X1", "M61 Q2147483648", "G1 X2 F100"), 5, "M61 Q2147483648")):
+        e = error_of(*lines)
+        assert (e.line, e.col) == (2, col) and e.message == f"{word}: tool numbers go up to 2147483647 " \
+            "(LinuxCNC keeps them as C ints)"
+    tp = gcode.parse("G0 X1\nM61 Q2147483647\nG1 X2 F100\n").toolpath   # the largest is kept as it is
+    assert tp.tool[-1] == 2147483647
+
+
 def test_g10_l1_edits_the_table_for_the_rest_of_the_program():
     e = ends("G10 L1 P1 Z25 R2", "T1 M6 G43 H1", "G0 Z0", tool_table=table())
     np.testing.assert_allclose(e[-1], [0, 0, 25])
