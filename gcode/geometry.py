@@ -62,14 +62,16 @@ def row_norms(v: np.ndarray) -> np.ndarray:
     same bits (the squares summed column after column, the order numpy's reduction over a short
     axis takes), by whole-column operations: numpy reduces a short last axis one tiny row at a
     time, several times slower (planner.folds says the same of maxima).  From 8 columns numpy
-    sums in blocks (its pairwise summation): those are left to it."""
+    sums in blocks (its pairwise summation): those are left to it.  A length past 1e154 is inf,
+    without numpy's overflow warning (G92 X1e300: the position check after says what is wrong)."""
     v = np.asarray(v, dtype=float)
-    if v.shape[-1] >= 8:
-        return np.linalg.norm(v, axis=-1)
-    acc = v[..., 0] * v[..., 0]
-    for j in range(1, v.shape[-1]):
-        acc = acc + v[..., j] * v[..., j] if np.ndim(acc) == 0 else np.add(acc, v[..., j] * v[..., j], out=acc)
-    return np.sqrt(acc)
+    with np.errstate(over="ignore"):
+        if v.shape[-1] >= 8:
+            return np.linalg.norm(v, axis=-1)
+        acc = v[..., 0] * v[..., 0]
+        for j in range(1, v.shape[-1]):
+            acc = acc + v[..., j] * v[..., j] if np.ndim(acc) == 0 else np.add(acc, v[..., j] * v[..., j], out=acc)
+        return np.sqrt(acc)
 
 
 def unit(v: np.ndarray) -> np.ndarray:

@@ -232,17 +232,27 @@ def _ladder_depth(curvature_jump, step, chord_tol) -> np.ndarray:
     return np.clip(np.where(np.isfinite(depth), depth, 0), 0, MAX_LADDER).astype(np.int64)
 
 
-def _check_count(tp: Toolpath, points: np.ndarray) -> None:
-    """GCodeError at the line of the most via points when there are more than MAX_VIA_POINTS."""
-    total = int(points.sum()) + 1  # (and point 0, the start)
+def _check_count(tp: Toolpath, points: np.ndarray, length: np.ndarray | None = None) -> None:
+    """GCodeError at the line of the most via points when there are more than MAX_VIA_POINTS.
+    ``points`` may be floats not yet cast to steps: a move of 1e297 m (G92 X1e300) asks for inf
+    or nan of them, which cast to int64 were garbage and the move silently vanished."""
+    total = float(np.sum(points)) + 1  # (and point 0, the start)
     if total <= MAX_VIA_POINTS:
         return
     from .errors import GCodeError
 
-    row = int(np.argmax(points))
+    row = int(np.argmax(points))   # (the first nan, if any)
     what = f"{KIND_NAMES[int(tp.kind[row])]} move"
-    raise GCodeError(f"the program needs {total:,} via points, more than the {MAX_VIA_POINTS:,} nctraj can "
-                     f"plan; this line's {what} alone needs {int(points[row]):,}: split the program or "
+    if not np.isfinite(points[row]):
+        size = "turns too far to measure" if length is None else f"is {length[row]:.3g} m long" \
+            if np.isfinite(length[row]) else "is too long to measure"
+        raise GCodeError(f"this line's {what} {size}, beyond any machine's reach: check its coordinates "
+                         "and the offsets in effect (G92, G52, G10)", file=None, line=int(tp.line[row]))
+
+    def count(x: float) -> str:
+        return f"{x:,.0f}" if x < 1e15 else f"{x:.3g}"
+    raise GCodeError(f"the program needs {count(total)} via points, more than the {MAX_VIA_POINTS:,} nctraj can "
+                     f"plan; this line's {what} alone needs {count(points[row])}: split the program or "
                      "shorten the move", file=None, line=int(tp.line[row]))
 
 
@@ -285,12 +295,16 @@ def _discretize(tp: Toolpath, chord_tol: float, max_step: float | None,
     if curves is not None:
         steps[spl] = curves.steps(chord_tol)        # chords within chord_tol of the exact curve
     if max_step is not None:
-        steps = np.where(moving, np.maximum(steps, np.ceil(length / max_step)), 0).astype(np.int64)
+        need = np.where(moving, np.maximum(steps, np.ceil(length / max_step)), 0)
+        _check_count(tp, need, length)
+        steps = need.astype(np.int64)
     if max_rot_step is not None:
         # a turning table swings the joints on circles: a spline through two far-apart
         # angles would leave them (a 400° C move in one step swept Y through 1.7 m)
         turn = row_norms(tp.rotary_end - tp.rotary_start)
-        steps = np.where(moving, np.maximum(steps, np.ceil(turn / max_rot_step)), 0).astype(np.int64)
+        need = np.where(moving, np.maximum(steps, np.ceil(turn / max_rot_step)), 0)
+        _check_count(tp, need)
+        steps = need.astype(np.int64)
     if min_steps is not None:
         steps = np.where(moving, np.maximum(steps, min_steps), 0).astype(np.int64)
 

@@ -73,3 +73,24 @@ def test_more_via_points_than_the_budget_is_an_error_naming_the_line(monkeypatch
     assert len(via("G1 X10 F600\n", max_step=0.001)) == 11
     with pytest.raises(gcode.GCodeError, match="needs 12 via points"):
         via("G1 X10 F600\nG1 X10.5\n", max_step=0.001)
+
+
+def test_a_move_beyond_measure_is_an_error_naming_the_line_not_a_vanished_move():
+    """G92 X[10**300] then G1 X10: the move is 1e297 m, its length (a sum of squares) overflows to
+    inf and its steps inf / max_step cast to int64 were garbage: on ur5 the move silently vanished
+    and the trajectory was written with a numpy warning.  A rotary turn of 1e300° the same."""
+    import warnings
+
+    import nctraj
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # (no numpy RuntimeWarning on the way)
+        for prog, text in (("G21 G90\nG92 X[10**300]\nG1 X10 F600\nM2\n", "is too long to measure"),
+                           ("G21 G90\nG92 X[10**150]\nG1 X10 F600\nM2\n", "needs 5e+149 via points"),
+                           ("G21 G90\nG92 A[10**300]\nG1 A10 F600\nM2\n", "turns too far to measure")):
+            with pytest.raises(gcode.GCodeError) as e:
+                via(prog, max_step=0.002, max_rot_step=0.01)
+            assert e.value.line == 3 and text in e.value.message, e.value.message
+        with pytest.raises(nctraj.Error, match=r"^far\.nc:3:1: error: this line's linear move is too long to "
+                           r"measure, beyond any machine's reach: check its coordinates and the offsets in effect"):
+            nctraj.compile(nctraj.parse("G21 G90\nG92 X[10**300]\nG1 X10 F600\nM2\n", name="far.nc"), "ur5",
+                           topp_bound=False)

@@ -31,3 +31,13 @@ def test_long_columns_of_every_scale(n):
 def test_unit_of_zero_rows_is_zero():
     u = unit(np.array([[3.0, 0.0, 4.0], [0.0, 0.0, 0.0]]))
     assert np.array_equal(u, [[0.6, 0.0, 0.8], [0.0, 0.0, 0.0]])
+
+
+def test_a_length_past_1e154_is_inf_without_a_warning():
+    # G92 X1e300 on mill3: numpy's "overflow encountered in multiply" reached the user's terminal
+    import warnings
+    v = np.array([[1e200, 0.0, 0.0], [3.0, 4.0, 0.0]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert row_norms(v).tolist() == [np.inf, 5.0]
+        assert row_norms(np.full((2, 8), 1e300)).tolist() == [np.inf, np.inf]
