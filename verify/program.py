@@ -321,6 +321,7 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
 
     # (a few columns, as a line of one row has, are kept for the second pass; more are made again)
     kept = [] if width <= KEPT_COLUMNS else None
+    n_own = np.zeros(n, np.int64) if direction is not None else None  # rows of the sample's own line
     # the rows of each sample's own line first
     for column in columns():
         if kept is not None:
@@ -329,6 +330,8 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
         i, rows = i[same], rows[same]
         if not i.size:
             continue
+        if n_own is not None:
+            n_own[i] += 1
         d = geometry.distance(p[i], rows)
         deviation[i] = np.minimum(deviation[i], d)
         own_i = own[i]
@@ -341,6 +344,9 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
         i_near = i[nearer]
         seg[i_near] = rows[nearer]
         own[i_near] = np.minimum(own_i[nearer], d[nearer])
+    if n_own is not None:
+        _ties_in_program_order(tp, geometry, p, line, lo, hi, own, along & (n_own > 1), seg, velocity, direction,
+                               state)
     # then a row of another line, measured only where it may be nearer than the best yet
     for i, rows, same in (kept if kept is not None else columns()):
         i, rows = i[~same], rows[~same]
@@ -356,6 +362,49 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
         better = ~np.isfinite(own[i]) & (d <= deviation[i])
         seg[i[better]] = rows[better]
     return seg, deviation
+
+
+def _ties_in_program_order(tp, geometry, p, line, lo, hi, own, maybe, seg, velocity, direction, state) -> None:
+    """Rows of one line that overlap running the same way (G83 rapids back down over its earlier
+    pecks' feeds: LinuxCNC's G83 retracts to R, then rapids down to just above the last depth)
+    all tie for a sample there.  The tool goes through them in program order, so the sample is
+    on the first of them not before the furthest row a sample before it was on (``state`` carries it
+    from chunk to chunk); the first one found (locate) where none is.  ``maybe``: the samples
+    running along their row with another row of their line among the candidates; ``seg`` is
+    changed in place."""
+    cand = np.flatnonzero(maybe)
+    last = state.get("row", -1) if state is not None else -1
+    if cand.size:
+        ties: list[list[int]] = [[] for _ in range(cand.size)]
+        lo_c, hi_c = lo[cand], hi[cand]
+        for k in range(int((hi_c - lo_c).max())):
+            at = np.flatnonzero(lo_c + k < hi_c)
+            rows = lo_c[at] + k
+            same = tp.line[rows] == line[cand[at]]
+            at, rows = at[same], rows[same]
+            if not at.size:
+                continue
+            i = cand[at]
+            d = geometry.distance(p[i], rows)
+            tie = (d <= own[i] + TIE) & (np.einsum("ij,ij->i", velocity[i], direction[rows]) > 0)
+            for a, r in zip(at[tie].tolist(), rows[tie].tolist()):
+                ties[a].append(r)   # (columns come in row order: each list is sorted)
+        # the furthest row any sample before reached (one standing at a junction is matched to
+        # the first row there, earlier than the tool has come)
+        others = np.maximum.accumulate(np.where(maybe, -1, seg))
+        run = last
+        for a, i in enumerate(cand.tolist()):
+            rows_i = ties[a]
+            if len(rows_i) > 1:
+                k = bisect_left(rows_i, max(run, int(others[i - 1]) if i > 0 else -1))
+                if k < len(rows_i):
+                    seg[i] = rows_i[k]
+            run = max(run, int(seg[i]))
+        last = max(run, int(others[-1]))
+    elif seg.size:
+        last = max(last, int(seg.max()))
+    if state is not None:
+        state["row"] = last
 
 
 def _row_info(tp: Toolpath, geometry: SegmentGeometry) -> dict:

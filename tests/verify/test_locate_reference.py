@@ -34,7 +34,11 @@ def reference_locate(tp, p, line, geo, state, velocity):
     direction = _directions(tp)
     along = np.zeros(line.size, bool)
     width = int((hi - lo).max()) if line.size else 0
-    for own_line, k in [(True, k) for k in range(width)] + [(False, k) for k in range(width)]:
+    for own_line, k in [(True, k) for k in range(width)] + [(None, 0)] + [(False, k) for k in range(width)]:
+        if own_line is None:  # between the passes: ties of overlapping rows in program order
+            if velocity is not None:
+                reference_in_order(tp, geo, p, line, lo, hi, own, along, seg, velocity, direction, state)
+            continue
         i = np.flatnonzero(lo + k < hi)
         rows = lo[i] + k
         keep = (tp.line[rows] == line[i]) == own_line
@@ -54,6 +58,25 @@ def reference_locate(tp, p, line, geo, state, velocity):
         seg[i[better]] = rows[better]
         own[i[better & same]] = np.minimum(own[i[better & same]], d[better & same])
     return seg, deviation
+
+
+def reference_in_order(tp, geo, p, line, lo, hi, own, along, seg, velocity, direction, state):
+    """Sample by sample: running along its row, with two or more rows of its line running the same
+    way within TIE of the nearest, it is on the first of them not before the furthest row a sample
+    before it (in this chunk or one before) is on."""
+    furthest = state.get("row", -1) if state is not None else -1
+    for i in range(line.size):
+        rows = np.array([r for r in range(lo[i], hi[i]) if tp.line[r] == line[i]], np.int64)
+        if along[i] and rows.size > 1:
+            d = geo.distance(p[np.full(rows.size, i)], rows)
+            runs_along = np.einsum("ij,ij->i", velocity[np.full(rows.size, i)], direction[rows]) > 0
+            ties = rows[(d <= own[i] + TIE) & runs_along]
+            later = ties[ties >= furthest]
+            if ties.size > 1 and later.size:
+                seg[i] = later[0]
+        furthest = max(furthest, int(seg[i]))
+    if state is not None:
+        state["row"] = furthest
 
 
 def random_program(rng, n):

@@ -67,3 +67,34 @@ def test_a_corner_cut_beyond_the_tolerance_is_still_found():
     assert {v.line for v in path} >= {6}
     worst = max(v.value for v in path)
     assert 0.6 * MILL.default_tolerance < worst < 1.01 * MILL.default_tolerance
+
+
+#: LinuxCNC's G83: feed a peck, rapid out to R, rapid back down to 0.254 mm above the last depth,
+#: feed the next peck: each rapid down runs over the feeds before it, the same way, on the one line
+G83 = "G21 G90\nG0 X10 Y10 Z5\nG83 X10 Y10 Z-5 R1 Q1 F100\nG80\nM2\n"
+
+
+def test_peck_drilling_holds_every_check_its_rapids_down_matched_as_rapids():
+    # (every G83 was refused: "fails its own check ... tool feed 60.6 mm/s (limit 1.67 mm/s)", the
+    # rapids down matched to the first feed row under them)
+    r = nctraj.compile(G83, MILL, topp_bound=False)
+    assert r.report.ok, r.report.violations
+    ts = r.report.path.samples
+    on = ts.line == 3
+    kind = r.program.toolpath.kind[ts.segment[on]]
+    vz = np.gradient(ts.position[on, 2], ts.t[on])
+    fast_down = vz < -1e-2  # 10 mm/s and faster down: the rapid to R and the five back down after a peck
+    assert fast_down.sum() > 10 and np.all(kind[fast_down] == RAPID)
+    feeding = np.abs(vz + 100 / 60e3) < 1e-6
+    assert feeding.sum() > 100 and not np.any(kind[feeding] == RAPID)
+    # in time order the rows the moving samples are on never go back (the tool runs through them in
+    # order; one standing at a junction may be matched to any row through it)
+    assert np.all(np.diff(ts.segment[on][np.abs(vz) > 1e-5]) >= 0)
+
+
+def test_a_peck_faster_than_its_feed_is_still_found():
+    r = nctraj.compile(G83, MILL, topp_bound=False)
+    slower = gcode.parse(G83.replace("F100", "F50"), "slow.nc")
+    feed = [v for v in check_program(r.trajectory, MILL, slower.toolpath).violations if v.quantity == "feed"]
+    assert len(feed) == 1 and feed[0].line == 3
+    assert feed[0].ratio == pytest.approx(2.0, rel=2e-3)
