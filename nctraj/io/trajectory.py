@@ -209,6 +209,29 @@ def _check_time(t: np.ndarray, path, unit: str, first: int) -> None:
                                   file=str(path), line=k + first if unit == "row" else 0)
 
 
+#: G-code line numbers a file may carry: 0 (none) to the largest the toolpath keeps (int32).
+MAX_LINE = 2**31 - 1
+
+
+def _check_lines(line, path, unit: str, file_lines=None) -> np.ndarray:
+    """The file's G-code line numbers as int32, or an error at the first that is not one (a whole
+    number from 0, none, to MAX_LINE): cast as they were, a CSV's 1e20 became garbage with numpy's
+    warning and a JSON 10**30 was an OverflowError.  ``file_lines``: the file line of each value."""
+    try:
+        x = np.asarray(line, dtype=float)
+    except (ValueError, TypeError, OverflowError):
+        raise TrajectoryFileError(f"the line numbers are not numbers (G-code lines: whole numbers from 0 to "
+                                  f"{MAX_LINE})", file=str(path)) from None
+    bad = ~(np.isfinite(x) & (x >= 0) & (x <= MAX_LINE) & (x == np.floor(x)))
+    if bad.any():
+        k = _first_bad(bad)
+        at = f" at {unit} {k}" if file_lines is None else ""
+        raise TrajectoryFileError(f"line {x[k]:.15g}{at} is not a G-code line number (a whole number "
+                                  f"from 0, none, to {MAX_LINE})", file=str(path),
+                                  line=int(file_lines[k]) if file_lines is not None else 0)
+    return x.astype(np.int32)
+
+
 def _check_finite(x: np.ndarray | None, path, unit: str, first: int, what: str) -> None:
     if x is None:
         return
@@ -242,7 +265,7 @@ def _read_npz(path: Path, joint_names) -> Trajectory:
     order = column_order(names, tuple(joint_names), path, "joint_names")
     if order is not None:
         coeffs, names = coeffs[:, :, order], [names[i] for i in order]
-    return Trajectory(breaks, coeffs, tuple(names), line.astype(np.int64))
+    return Trajectory(breaks, coeffs, tuple(names), _check_lines(line, path, "piece").astype(np.int64))
 
 
 def _read_json(path: Path, joint_names=()) -> Samples:
@@ -297,7 +320,7 @@ def _read_json(path: Path, joint_names=()) -> Samples:
         lines = doc["lines"]
         if not isinstance(lines, list) or len(lines) != len(pts) or not all(isinstance(x, int) for x in lines):
             raise TrajectoryFileError(f"lines must hold one integer per point ({len(pts)})", file=str(path))
-        line = np.array(lines, np.int64)
+        line = _check_lines(lines, path, "point").astype(np.int64)
     order = column_order(names, tuple(joint_names), path, "joint_names")
     if order is not None:
         q, names = q[:, order], [names[i] for i in order]
@@ -354,7 +377,7 @@ def _read_csv(path: Path, joint_names: tuple[str, ...]) -> Samples:
         q, qd, qdd = np.column_stack([cols[n] for n in names]), None, None
     if joint_names and len(names) != len(joint_names):
         raise TrajectoryFileError(f"{path}: {len(names)} joint columns, the machine has {len(joint_names)}")
-    line = cols["line"].astype(np.int32) if "line" in cols else None
+    line = _check_lines(cols["line"], path, "row", file_line) if "line" in cols else None
     return Samples(t, q, qd, qdd, None, line, tuple(joint_names) or tuple(names))
 
 

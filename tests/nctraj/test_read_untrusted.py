@@ -162,3 +162,37 @@ def test_an_npz_of_pickled_objects_is_refused_unloaded(tmp_path, compiled, capfd
     r = verify_cli(bad)
     assert r.exit_code == 1 and "it holds pickled Python objects, which are never loaded" in r.output
     assert "allow_pickle" not in r.output and "unpickled!" not in r.output + capfd.readouterr().out
+
+
+@pytest.mark.parametrize("value", ["1e20", "-5", "2.5"])
+def test_a_csv_line_that_is_no_g_code_line_names_its_row(tmp_path, compiled, value):
+    # (1e20 was cast to int32 garbage with numpy's 'invalid value encountered in cast' on stderr)
+    path = written(tmp_path, compiled, "t.csv")
+    lines = path.read_text().splitlines()
+    lines[6] = lines[6].rsplit(",", 1)[0] + "," + value
+    path.write_text("\n".join(lines) + "\n")
+    r = verify_cli(path)
+    assert r.exit_code == 1 and r.output.strip() == (
+        f"{path}:7:1: error: line {float(value):.15g} is not a G-code line number (a whole number from 0, none, "
+        "to 2147483647)")
+
+
+def test_json_and_npz_lines_that_are_no_g_code_lines_are_errors(tmp_path, compiled):
+    doc = json.loads(written(tmp_path, compiled, "plain.json").read_text())
+    doc["lines"][3] = 10**30   # (was an OverflowError traceback)
+    bad = tmp_path / "big.json"
+    bad.write_text(json.dumps(doc))
+    r = verify_cli(bad)
+    assert r.exit_code == 1 and f"{bad}: error: line 1e+30 at point 3 is not a G-code line number" in r.output
+    tr = compiled.trajectory
+    line = tr.line.astype(float)
+    line[1] = np.nan
+    nan = tmp_path / "nan.npz"
+    np.savez(nan, breaks=tr.breaks, coeffs=tr.coeffs, joint_names=np.array(tr.joint_names), line=line)
+    r = verify_cli(nan)
+    assert r.exit_code == 1 and f"{nan}: error: line nan at piece 1 is not a G-code line number" in r.output
+    good = written(tmp_path, compiled, "good.json")   # the largest line number is one
+    doc = json.loads(good.read_text())
+    doc["lines"][0] = 2**31 - 1
+    good.write_text(json.dumps(doc))
+    assert verify_cli(good).exit_code == 0
