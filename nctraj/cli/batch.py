@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from nctraj.cli.options import dialect_option, method_option, tool_table_options
+from nctraj.cli.options import FloatRange, dialect_option, method_option, tool_table_options
 
 #: the file names a directory argument contributes (case-insensitive)
 EXTENSIONS = (".nc", ".ngc", ".gcode", ".gc", ".tap", ".cnc")
@@ -49,7 +49,7 @@ def expand_programs(args) -> list[Path]:
               help="Folder for the results (DIR/results/<key>/) and the index (DIR/index.json, DIR/index.html).")
 @dialect_option()
 @method_option()
-@click.option("--chord-tol", default=0.005, show_default=True, type=click.FloatRange(min=0, min_open=True),
+@click.option("--chord-tol", default=0.005, show_default=True, type=FloatRange(min=0, min_open=True),
               help="Largest chord error (mm) when arcs are split into via points.")
 @click.option("--stock", "stock_path", type=click.Path(dir_okay=False, exists=True),
               help="Stock mesh (.stl, millimetres, G-code frame) every pair's rapids must keep out of "
@@ -57,7 +57,7 @@ def expand_programs(args) -> list[Path]:
 @click.option("--html", is_flag=True, help="Write each pair's report as an HTML page too.")
 @click.option("--output", "-o", "output", type=click.Choice(["csv", "json", "npz"]),
               help="Write each pair's trajectory in this format (only where every limit holds).")
-@click.option("--rate", default=500.0, show_default=True, type=click.FloatRange(min=0, min_open=True),
+@click.option("--rate", default=500.0, show_default=True, type=FloatRange(min=0, min_open=True),
               help="Sample rate (Hz) of CSV and JSON trajectories.")
 @click.option("--topp-bound/--no-topp-bound", default=True, show_default=True,
               help="Compute each pair's time-optimal (TOPP) bound for the cycle / TOPP column.")
@@ -65,7 +65,7 @@ def expand_programs(args) -> list[Path]:
               help="Local worker processes [default: the number of cores].")
 @click.option("--scheduler", metavar="tcp://HOST:PORT | local:N",
               help="Run on a Dask cluster: a scheduler's address, or local:N for a LocalCluster of N workers.")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), metavar="S",
+@click.option("--timeout", type=FloatRange(min=0, min_open=True), metavar="S",
               help="A pair still computing after S seconds is stopped and recorded as timed out.")
 @click.option("--force", is_flag=True, help="Recompute every pair, stored results or not.")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors and the closing line.")

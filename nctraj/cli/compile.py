@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from nctraj.cli.options import dialect_option, machine_options, method_option, tool_table_options
+from nctraj.cli.options import FloatRange, dialect_option, machine_options, method_option, tool_table_options
 from nctraj.cli.program_options import program_options
 
 
@@ -17,12 +17,12 @@ from nctraj.cli.program_options import program_options
                    ".mcap (ROS 2 bag), .hal (LinuxCNC halstreamer stream).")
 @click.option("--format", "fmt", type=click.Choice(["csv", "json", "npz", "mcap", "rosbag2", "hal"]),
               help="Format of --output when its suffix does not say (rosbag2: a bag directory).")
-@click.option("--rate", default=500.0, show_default=True, type=click.FloatRange(min=0, min_open=True, max=1e6),
+@click.option("--rate", default=500.0, show_default=True, type=FloatRange(min=0, min_open=True, max=1e6),
               help="Sample rate (Hz) of CSV, JSON and bag outputs; of a .hal stream too when given "
                    "(else the machine's servo rate).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False),
               help="Write the verification report as JSON.")
-@click.option("--chord-tol", default=0.005, show_default=True, type=click.FloatRange(min=1e-6),
+@click.option("--chord-tol", default=0.005, show_default=True, type=FloatRange(min=1e-6),
               help="Largest chord error (mm) when arcs are split into via points (at least 0.000001 mm).")
 @dialect_option("G-code dialect.")
 @program_options

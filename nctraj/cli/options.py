@@ -69,3 +69,15 @@ def method_option():
                              "jerk-limited), quintic joint interpolation between via points; lfpb (trapezoid), "
                              "cubic and toppra (vel/acc time-optimal) bound no jerk and are refused on machines "
                              "that limit it.")
+
+
+class FloatRange(click.FloatRange):
+    """click.FloatRange that refuses nan as well: every comparison with nan is false, so click's
+    range lets ``--rate nan`` through (a numpy ValueError traceback from simulate, a loop that
+    diverged at once for --payload-error nan, an adaptation gain of nan taken)."""
+
+    def convert(self, value, param, ctx):
+        rv = super().convert(value, param, ctx)
+        if rv != rv:
+            self.fail(f"{value!r} is not a number", param, ctx)
+        return rv

@@ -5,7 +5,7 @@ import time
 
 import click
 
-from nctraj.cli.options import dialect_option, tool_table_options
+from nctraj.cli.options import FloatRange, dialect_option, tool_table_options
 from nctraj.cli.program_options import program_options
 
 CONTROLLER_NAMES = ("pd", "pd-gravity", "augmented-pd", "computed-torque", "workspace-pd",
@@ -60,9 +60,9 @@ def load_reference(source: str, machine, dialect: str, tool_table=None, parse_op
 @click.option("--kp", type=FloatList(), help="K_p: one value or one per joint/task row "
               "(N·m/rad for pd*, 1/s² for computed-torque and adaptive, N/m for workspace*).")
 @click.option("--kv", type=FloatList(), help="K_v, as --kp (units per second).")
-@click.option("--bandwidth", default=20.0, show_default=True, type=click.FloatRange(min=0, min_open=True),
+@click.option("--bandwidth", default=20.0, show_default=True, type=FloatRange(min=0, min_open=True),
               help="Closed-loop bandwidth (rad/s) of the default gains.")
-@click.option("--payload-error", default=0.0, show_default=True, type=click.FloatRange(min=0),
+@click.option("--payload-error", default=0.0, show_default=True, type=FloatRange(min=0),
               help="Payload (kg) at the tool that the plant carries and the controller's model lacks.")
 @click.option("--viscous", default=0.0, show_default=True, type=FloatList(),
               help="Viscous joint friction (N·m·s/rad), one value or one per joint.")
@@ -70,16 +70,16 @@ def load_reference(source: str, machine, dialect: str, tool_table=None, parse_op
               help="Coulomb joint friction (N·m), one value or one per joint.")
 @click.option("--encoder-counts", type=click.IntRange(min=1),
               help="Encoder counts per revolution (per metre on linear axes); default: exact positions.")
-@click.option("--gamma", type=click.FloatRange(min=0, min_open=True),
+@click.option("--gamma", type=FloatRange(min=0, min_open=True),
               help="Adaptation gain of --controller adaptive.")
-@click.option("--rate", type=click.FloatRange(min=0, min_open=True, max=1e6),
+@click.option("--rate", type=FloatRange(min=0, min_open=True, max=1e6),
               help="Servo rate (Hz); default: the machine's.")
 @click.option("--integrator", type=click.Choice(["midpoint", "euler", "rk4"]), default="midpoint", show_default=True,
               help="Plant integrator, torque held over each servo period: midpoint (2nd order), "
                    "euler (fast, 1st order), rk4.")
-@click.option("--settle", default=0.0, show_default=True, type=click.FloatRange(min=0),
+@click.option("--settle", default=0.0, show_default=True, type=FloatRange(min=0),
               help="Seconds to keep simulating after the trajectory ends (holding its end).")
-@click.option("--duration", type=click.FloatRange(min=0, min_open=True),
+@click.option("--duration", type=FloatRange(min=0, min_open=True),
               help="Simulate only the first DURATION seconds (default: the whole trajectory + --settle).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), help="Write the JSON report.")
 @click.option("--html", "html_path", type=click.Path(dir_okay=False), help="Write a self-contained HTML page.")

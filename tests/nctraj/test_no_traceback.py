@@ -87,3 +87,15 @@ def test_a_torque_limit_that_is_no_limit(tmp_path, torque):
     prog.write_text("G21 G90\nG1 X10 F600\nM2\n")
     r = run("compile", prog, "-m", machine)
     assert r.exit_code == 1 and "torque limit must be a positive number" in r.output
+
+
+@pytest.mark.parametrize("command, option", [
+    ("simulate", "--rate"), ("simulate", "--payload-error"), ("simulate", "--gamma"), ("simulate", "--bandwidth"),
+    ("compile", "--rate"), ("compile", "--chord-tol")])
+def test_an_option_of_nan_is_a_usage_error(tmp_path, command, option):
+    # (click's ranges let nan through: simulate --rate nan was a ValueError traceback, --payload-error
+    # nan a loop diverged at t=0, --gamma nan taken; compile --rate nan an exit 1 error)
+    prog = tmp_path / "p.nc"
+    prog.write_text("G21 G90\nG1 X10 F600\nM2\n")
+    r = run(command, prog, "-m", "mill3", option, "nan")
+    assert r.exit_code == 2 and f"Invalid value for '{option}': 'nan' is not a number" in r.output
