@@ -60,8 +60,9 @@ def load_reference(source: str, machine, dialect: str, tool_table=None, parse_op
 @click.option("--kp", type=FloatList(), help="K_p: one value or one per joint/task row "
               "(N·m/rad for pd*, 1/s² for computed-torque and adaptive, N/m for workspace*).")
 @click.option("--kv", type=FloatList(), help="K_v, as --kp (units per second).")
-@click.option("--bandwidth", default=20.0, show_default=True, type=FloatRange(min=0, min_open=True),
-              help="Closed-loop bandwidth (rad/s) of the default gains.")
+@click.option("--bandwidth", default=20.0, show_default=True, type=FloatRange(min=0, min_open=True, max=1e7),
+              help="Closed-loop bandwidth (rad/s) of the default gains (beyond 1e7 rad/s, past any servo "
+                   "rate's Nyquist frequency, its gains ω² would overflow).")
 @click.option("--payload-error", default=0.0, show_default=True, type=FloatRange(min=0),
               help="Payload (kg) at the tool that the plant carries and the controller's model lacks.")
 @click.option("--viscous", default=0.0, show_default=True, type=FloatList(),

@@ -99,3 +99,13 @@ def test_an_option_of_nan_is_a_usage_error(tmp_path, command, option):
     prog.write_text("G21 G90\nG1 X10 F600\nM2\n")
     r = run(command, prog, "-m", "mill3", option, "nan")
     assert r.exit_code == 2 and f"Invalid value for '{option}': 'nan' is not a number" in r.output
+
+
+def test_a_bandwidth_past_any_servo_rate_is_a_usage_error(tmp_path):
+    # (--bandwidth 1e300 was an OverflowError traceback squaring it into K_p)
+    prog = tmp_path / "p.nc"
+    prog.write_text("G21 G90\nG1 X10 F600\nM2\n")
+    r = run("simulate", prog, "-m", "mill3", "--bandwidth", "1e300")
+    assert r.exit_code == 2
+    assert "Invalid value for '--bandwidth': 1e+300 is not in the range 0<x<=10000000.0" in r.output
+    assert run("simulate", prog, "-m", "mill3", "--bandwidth", "1e7", "-q").exit_code in (0, 1)   # (may diverge)
