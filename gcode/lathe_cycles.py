@@ -62,13 +62,14 @@ def turning_cycle(it, s, off, words, used, col) -> None:
         return default
 
     d = value("d", 0.0) * u
+    left = it.opt.max_segments - it._segments()   # (the motion budget, not yet spent)
     try:
         if code == 700:
             e = value("e", 0.0) * u
             passes = value("p", 1)
             if passes < 1 or passes != int(passes):
                 raise LineError(f"G70 P{passes:g} must be a whole number of passes, at least 1", words["p"][1])
-            moves = g70_moves(profile, (start[2], start[0]), d, e, int(passes))
+            moves = g70_moves(profile, (start[2], start[0]), d, e, int(passes), left)
         else:
             inc = value("i", 1.0) * u
             r = value("r", 0.5) * u
@@ -77,7 +78,7 @@ def turning_cycle(it, s, off, words, used, col) -> None:
             if d < 0 or r < 0:
                 bad = "d" if d < 0 else "r"
                 raise LineError(f"{name} {bad.upper()} must not be negative", words[bad][1])
-            moves = rough_moves(profile, (start[2], start[0]), d, inc, r, code // 10 == 72, code % 10)
+            moves = rough_moves(profile, (start[2], start[0]), d, inc, r, code // 10 == 72, code % 10, left)
     except ProfileError as err:
         raise LineError(f"{name}: {err}", col) from None
     emit(it, s, off, cur, start, moves, words, col)
@@ -151,9 +152,16 @@ def read_profile(it, s, q: float, start, col) -> list[Seg]:
 
 
 # ---------------------------------------------------------------- G70
-def g70_moves(profile: list[Seg], start, d: float, e: float, passes: int) -> list[tuple]:
-    """Rapid to the start, rapid onto the profile offset by the pass's distance, follow it."""
+def g70_moves(profile: list[Seg], start, d: float, e: float, passes: int,
+              max_moves: float = math.inf) -> list[tuple]:
+    """Rapid to the start, rapid onto the profile offset by the pass's distance, follow it.
+    Passes past ``max_moves`` (what is left of the motion budget) are a ProfileError first."""
     contour = profile[1:]
+    per_pass = 2 + len(contour)
+    if passes * per_pass > max_moves:
+        raise ProfileError(f"P{passes} passes of {per_pass} moves would make {passes * per_pass:,} toolpath "
+                           f"segments, more than the {max_moves:,.0f} left of the motion budget: program fewer "
+                           "passes, or raise the budget with --max-segments N")
     left = side_of(contour, start)
     moves = []
     for n in range(passes, 0, -1):
@@ -167,9 +175,11 @@ def g70_moves(profile: list[Seg], start, d: float, e: float, passes: int) -> lis
 
 # ---------------------------------------------------------------- G71 / G72
 def rough_moves(profile: list[Seg], start, d: float, inc: float, retract: float, facing: bool,
-                variant: int) -> list[tuple]:
+                variant: int, max_moves: float = math.inf) -> list[tuple]:
     """Moves of G71 (``facing`` False: layers of constant X, cut along Z) or G72, variant 0 (cut
-    pockets), 1 (no pockets) or 2 (pockets only), leaving ``d`` to the profile."""
+    pockets), 1 (no pockets) or 2 (pockets only), leaving ``d`` to the profile.  More layers
+    than ``max_moves`` (what is left of the motion budget; a layer through material cuts in, along
+    and out) are a ProfileError before the first is made."""
     cut_axis = 1 if facing else 0           # coordinate the layers cut along (0 z, 1 x)
     lay = 1 - cut_axis                       # coordinate constant on a layer
     dive, contour = profile[0], profile[1:]
@@ -192,6 +202,11 @@ def rough_moves(profile: list[Seg], start, d: float, inc: float, retract: float,
     dive_line = Seg(start, entry)
     first_cuts: list[tuple] = []
     pocket_cuts: list[tuple] = []
+    layers = (deepest - 1e-9) / inc
+    if layers > max_moves:
+        raise ProfileError(f"layers of I{inc * 1e3:g} mm through the profile's {deepest * 1e3:g} mm would be "
+                           f"{layers:,.0f}, more than the {max_moves:,.0f} toolpath segments left of the motion "
+                           "budget: program a deeper I, or raise the budget with --max-segments N")
     v = inc
     while v < deepest - 1e-9:
         x = level(v)

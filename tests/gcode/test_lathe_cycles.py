@@ -111,3 +111,17 @@ def test_g7x_in_diameter_mode_reads_profile_diameters(run):
 def test_cycle_refusals(lines, text):
     e = error_of(*HEAD, *lines)
     assert e.line == len(HEAD) + len(lines) and text in e.message, str(e)
+
+
+@pytest.mark.parametrize("cycle, text", [
+    # the shaft from X15 down to X5: 10 mm in layers of 1e-7 mm, (10 - 1e-6) / 1e-7 of them
+    ("G71 Q100 I0.0000001", "G71: layers of I1e-07 mm through the profile's 10 mm would be 99,999,990, more than "
+                            "the 9,999,999 toolpath segments left of the motion budget"),
+    # four profile moves and the two rapids onto it, 10^8 times
+    ("G70 Q100 P100000000", "G70: P100000000 passes of 6 moves would make 600,000,000 toolpath segments, more than "
+                            "the 9,999,999 left of the motion budget"),
+])
+def test_a_cycle_past_the_motion_budget_is_refused_before_its_moves_are_made(cycle, text):
+    # (was 20 s and more, 0.8-2 GB, making the layers or passes of the one block)
+    e = error_of(*HEAD, "G0 X15 Z2", *SHAFT, cycle)
+    assert e.line == len(HEAD) + 2 + len(SHAFT) and text in e.message and "--max-segments" in e.message, str(e)
