@@ -27,6 +27,10 @@ OWORD_KEYWORDS = {
 }
 REQUIRED_ARG = {"if", "elseif", "while", "repeat"}
 MESSAGE_PREFIXES = ("msg,", "debug,", "print,")
+#: Longest line read (characters).  LinuxCNC refuses lines over 256 (rs274ngc's LINELEN); this is
+#: far more, and bounds what one line costs: the lexer keeps a column per character, so a 50 MB
+#: line took 2.4 GB and a 30 MB one 10 s.
+MAX_LINE_LENGTH = 100_000
 
 
 @dataclass(slots=True)
@@ -104,6 +108,9 @@ def lex_line(raw: str, letters: frozenset[str], text_mcodes: frozenset[int] = fr
     """Lex one line (no newline).  ``letters``: word letters the dialect accepts besides G, M, N;
     ``no_programming``: name of a dialect without parameters, expressions and O-words;
     ``flags``: a letter without a number is a flag word (Marlin's ``M84 X Y``), value nan."""
+    if len(raw) > MAX_LINE_LENGTH:
+        raise LineError(f"the line is {len(raw):,} characters long, more than the {MAX_LINE_LENGTH:,} nctraj "
+                        "reads (LinuxCNC reads at most 256): split it into blocks", MAX_LINE_LENGTH + 1)
     b = Block()
     stripped = raw.lstrip()
     if stripped.startswith("/"):

@@ -92,3 +92,19 @@ def test_line_numbers_count_only_real_line_breaks(run):
     prog = run("\ufeffG0 X1\f Y2", "G0 X2\x1c", "G0 X3\r\nG0 X4\rG0 X5")
     assert list(prog.toolpath.line) == [1, 2, 3, 4, 5]
     assert len(prog.source_lines) == 5
+
+
+def test_a_line_past_the_longest_read_is_refused_at_the_column_past_it(run):
+    # a 1,000,000-digit number and a 5e5-term sum: (was 2.4 GB for 50 MB of digits, a column kept per
+    # character, and 17 s evaluating a 10 MB sum); a line at the limit is read as any other
+    from gcode.lexer import MAX_LINE_LENGTH
+    assert MAX_LINE_LENGTH == 100_000
+    for long in ("G1 X" + "1" * 1_000_000, "G1 X[" + "1+" * 500_000 + "1]"):
+        e = error_of("G0 X1", long, "M2")
+        assert (e.line, e.col) == (2, 100_001) and e.message == (
+            f"the line is {len(long):,} characters long, more than the 100,000 nctraj reads (LinuxCNC reads at "
+            "most 256): split it into blocks")
+    comment = "G1 X10 F300 (" + "a" * (MAX_LINE_LENGTH - 14) + ")"
+    assert len(comment) == MAX_LINE_LENGTH
+    tp = run("G0 X1", comment).toolpath
+    assert tp.end[-1, 0] * 1e3 == pytest.approx(10.0)
