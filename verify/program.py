@@ -46,6 +46,9 @@ MAX_SHORT_SKIP = 16
 KEPT_COLUMNS = 4
 #: Distances (m) within this of each other are a tie, broken by the direction of travel.
 TIE = 1e-9
+#: Rows of one line a sample's ties are sought among in program order (locate); a line of more (G76
+#: ... H200: 200 passes alike) keeps the first tie found, which costs no more than finding it.
+MAX_TIE_ROWS = 256
 #: Without G-code lines on the samples every programmed row is a candidate: up to this many rows.
 MAX_UNLINED_ROWS = 4096
 
@@ -345,8 +348,8 @@ def locate(tp: Toolpath, p: np.ndarray, line: np.ndarray, geometry: SegmentGeome
         seg[i_near] = rows[nearer]
         own[i_near] = np.minimum(own_i[nearer], d[nearer])
     if n_own is not None:
-        _ties_in_program_order(tp, geometry, p, line, lo, hi, own, along & (n_own > 1), seg, velocity, direction,
-                               state)
+        _ties_in_program_order(tp, geometry, p, line, lo, hi, own, along & (n_own > 1) & (n_own <= MAX_TIE_ROWS),
+                               seg, velocity, direction, state)
     # then a row of another line, measured only where it may be nearer than the best yet
     for i, rows, same in (kept if kept is not None else columns()):
         i, rows = i[~same], rows[~same]

@@ -8,7 +8,7 @@ import pytest
 from gcode.geometry import SegmentGeometry, chord_distance
 from gcode.kinds import SPLINE
 from gcode.toolpath import ARC, LINEAR, RAPID
-from verify.program import TIE, _directions, candidate_ranges, locate
+from verify.program import MAX_TIE_ROWS, TIE, _directions, candidate_ranges, locate
 
 
 def reference_distance(geo: SegmentGeometry, p, seg):
@@ -67,7 +67,7 @@ def reference_in_order(tp, geo, p, line, lo, hi, own, along, seg, velocity, dire
     furthest = state.get("row", -1) if state is not None else -1
     for i in range(line.size):
         rows = np.array([r for r in range(lo[i], hi[i]) if tp.line[r] == line[i]], np.int64)
-        if along[i] and rows.size > 1:
+        if along[i] and 1 < rows.size <= MAX_TIE_ROWS:
             d = geo.distance(p[np.full(rows.size, i)], rows)
             runs_along = np.einsum("ij,ij->i", velocity[np.full(rows.size, i)], direction[rows]) > 0
             ties = rows[(d <= own[i] + TIE) & runs_along]
