@@ -38,6 +38,11 @@ class Envelope:
         y = np.asarray(y, dtype=float)
         for held, ufunc, start in ((self.lo, np.minimum, np.inf), (self.hi, np.maximum, -np.inf)):
             run = ufunc.reduceat(y, starts, axis=0)
+            zero = run == 0
+            if zero.any():  # ±0 ties: ufunc.at keeps the last of equal values; reduceat's unrolled loops need not
+                last = np.maximum.reduceat(np.where(y == 0, np.arange(y.shape[0])[:, None], -1), starts, axis=0)
+                r, j = np.nonzero(zero)
+                run[r, j] = y[last[r, j], j]
             fresh = (held[cols] == start).all(axis=1)
             held[cols[fresh]] = run[fresh]
             if not fresh.all():

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from verify.report import Envelope
 
@@ -17,6 +17,7 @@ def _by_at(t0, t1, m, columns, chunks):
 
 
 @settings(max_examples=60, deadline=None)
+@example(1, 14, 1, False, 3)  # a run of nine 0, -0 and negatives: reduceat's unrolled maximum kept +0
 @given(st.integers(1, 4), st.integers(1, 30), st.integers(1, 5), st.booleans(), st.integers(0, 2 ** 32 - 1))
 def test_envelope_is_the_at_reduction(nchunks, columns, m, shuffled, seed):
     rng = np.random.default_rng(seed)
