@@ -388,8 +388,11 @@ def _ties_in_program_order(tp, geometry, p, line, lo, hi, own, maybe, seg, veloc
             if not at.size:
                 continue
             i = cand[at]
-            d = geometry.distance(p[i], rows)
-            tie = (d <= own[i] + TIE) & (np.einsum("ij,ij->i", velocity[i], direction[rows]) > 0)
+            along_row = np.einsum("ij,ij->i", velocity[i], direction[rows]) > 0  # (then measured: the cheap test first)
+            at, rows, i = at[along_row], rows[along_row], i[along_row]
+            if not at.size:
+                continue
+            tie = geometry.distance(p[i], rows) <= own[i] + TIE
             for a, r in zip(at[tie].tolist(), rows[tie].tolist()):
                 ties[a].append(r)   # (columns come in row order: each list is sorted)
         # the furthest row any sample before reached (one standing at a junction is matched to
