@@ -275,18 +275,25 @@ class ControlRunner:
         a body whose every pass runs the same blocks with the same words: no O-word, M98/M99,
         program end or % inside, and no parameter set in it; its last two passes made the same
         ``per_pass`` segments, so each pass left makes that many too."""
-        budget = self.opt.max_segments
-        if made + left * per_pass <= budget:
-            return
-        same = flow.same_passes.get(s.start)
+        total = made + left * per_pass
+        if total > self.opt.max_segments and self._passes_alike(flow, s.start, s.start + 1, s.end):
+            raise self._foretold(f"o{s.label} repeat", f"{total:,}",
+                                 f"{per_pass:,} in each of its {left:,} passes still to run",
+                                 s.start, flow.owords[s.start].col)
+
+    def _passes_alike(self, flow: ControlFlow, key, lo: int, hi: int) -> bool:
+        """Whether lines lo..hi-1 (a loop's body) all do the same on every pass
+        (:meth:`_same_each_pass`), found once per loop (``key``) and kept in ``flow``."""
+        same = flow.same_passes.get(key)
         if same is None:
-            same = flow.same_passes[s.start] = all(self._same_each_pass(self.block(i))
-                                                   for i in range(s.start + 1, s.end))
-        if same:
-            raise self.error(f"o{s.label} repeat would make {made + left * per_pass:,} toolpath segments "
-                             f"({per_pass:,} in each of its {left:,} passes still to run), more than the "
-                             f"{budget:,} a compile takes: raise the budget with --max-segments N",
-                             s.start + 1, flow.owords[s.start].col)
+            same = flow.same_passes[key] = all(self._same_each_pass(self.block(i)) for i in range(lo, hi))
+        return same
+
+    def _foretold(self, what: str, total: str, detail: str, index: int, col: int):
+        """The error of a loop foretold past the motion budget, at line ``index`` (0-based)."""
+        return self.error(f"{what} would make {total} toolpath segments ({detail}), more than the "
+                          f"{self.opt.max_segments:,} a compile takes: raise the budget with --max-segments N",
+                          index + 1, col)
 
     def _check_counted_budget(self, flow: ControlFlow, s: Structure, state: dict) -> None:
         """LineError at the while line of a counted loop (COUNTED: ``while [#1 LT 1000000]``) that
@@ -318,10 +325,9 @@ class ControlRunner:
         left = math.ceil(towards) if op in ("lt", "gt") else math.floor(towards) + 1
         total = made + left * per_pass
         if total > self.opt.max_segments:
-            raise self.error(f"o{s.label} while loop would make about {total:,} toolpath segments (#{name} steps "
-                             f"by {step:g} a pass towards {bound:g}: {left:,} passes more, {per_pass:,} segments "
-                             f"each), more than the {self.opt.max_segments:,} a compile takes: raise the budget "
-                             "with --max-segments N", s.start + 1, flow.owords[s.start].col)
+            raise self._foretold(f"o{s.label} while loop", f"about {total:,}",
+                                 f"#{name} steps by {step:g} a pass towards {bound:g}: {left:,} passes more, "
+                                 f"{per_pass:,} segments each", s.start, flow.owords[s.start].col)
 
     def _counted_condition(self, s: Structure):
         """(parameter, comparison, bound) of while loop ``s`` when its condition is COUNTED and

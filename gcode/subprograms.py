@@ -205,16 +205,10 @@ class SubprogramRunner:
         total = made + f.loops_left * per_pass
         if not same_as_last or total <= self.opt.max_segments:
             return
-        key = (f.start, pc)
-        same = flow.same_passes.get(key)
-        if same is None:
-            same = flow.same_passes[key] = all(self._same_each_pass(self.block(i)) for i in range(f.start + 1, pc))
-        if same:
-            call = self.block(f.call_pc)
-            col = next(c for v, c in call.m if v == 98.0)
-            raise self.error(f"M98 P{f.label} L would make {total:,} toolpath segments ({per_pass:,} in each of "
-                             f"its {f.loops_left:,} passes still to run), more than the {self.opt.max_segments:,} "
-                             "a compile takes: raise the budget with --max-segments N", f.call_pc + 1, col)
+        if self._passes_alike(flow, (f.start, pc), f.start + 1, pc):
+            col = next(c for v, c in self.block(f.call_pc).m if v == 98.0)
+            raise self._foretold(f"M98 P{f.label} L", f"{total:,}",
+                                 f"{per_pass:,} in each of its {f.loops_left:,} passes still to run", f.call_pc, col)
 
     def _main_m99(self, pc: int, col: int, code: str = "M99") -> int:
         """M99 in the main program (Mach3: M47): rewind to its first line, an endless program.
